@@ -1,0 +1,203 @@
+"""Captured marker trajectories: the input of the motion processor.
+
+A :class:`Trial` is what section 13.5 takes for granted: labelled marker
+positions over time, already cleaned by earlier processing. Every series has
+time on axis 0, as in Kinetics Toolkit: a marker is an array of shape (F, 3).
+Missing samples (gaps) are NaN.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .errors import DataError
+
+#: Millimetres per unit, for the units a script or trial may use.
+MM_PER_UNIT = {"mm": 1.0, "cm": 10.0, "m": 1000.0, "in": 25.4}
+
+
+def unit_scale(from_units: str, to_units: str) -> float:
+    """Factor that converts lengths in ``from_units`` to ``to_units``.
+
+    >>> unit_scale("in", "mm")
+    25.4
+    """
+    try:
+        return MM_PER_UNIT[from_units] / MM_PER_UNIT[to_units]
+    except KeyError as exc:
+        raise ValueError(
+            f"unknown length unit {exc.args[0]!r}; use one of {', '.join(MM_PER_UNIT)}"
+        ) from None
+
+
+def normalize_units(units: str) -> str:
+    """Map spellings such as ``'MM'``, ``'millimeters'`` or ``'inch'`` to a key of MM_PER_UNIT."""
+    u = str(units).strip().lower()
+    aliases = {
+        "millimeter": "mm", "millimeters": "mm", "millimetre": "mm", "millimetres": "mm",
+        "centimeter": "cm", "centimeters": "cm", "centimetre": "cm", "centimetres": "cm",
+        "meter": "m", "meters": "m", "metre": "m", "metres": "m",
+        "inch": "in", "inches": "in", '"': "in",
+    }
+    u = aliases.get(u, u)
+    if u not in MM_PER_UNIT:
+        raise ValueError(f"unknown length unit {units!r}; use one of {', '.join(MM_PER_UNIT)}")
+    return u
+
+
+@dataclass
+class Event:
+    """A labelled instant of a trial (e.g. a foot strike), time in seconds."""
+
+    label: str
+    time: float
+    context: str = ""
+
+
+@dataclass
+class Trial:
+    """Labelled marker positions over frames.
+
+    Attributes
+    ----------
+    markers : dict of str to array, shape (F, 3)
+        Positions in ``units``; NaN where a marker is missing.
+    rate : float
+        Frames per second.
+    units : str
+        Length unit of the positions: ``'mm'``, ``'cm'``, ``'m'`` or ``'in'``.
+    first_frame : int
+        Number of the first frame (C3D counts from 1).
+    subject : dict of str to float
+        Subject parameters (the C3D PROCESSING group: ``LLegLength``, ...), in mm
+        for lengths as Vicon stores them.
+    outputs : dict of str to array, shape (F, 3)
+        Model outputs stored beside the markers that are not positions
+        (e.g. ``LKneeAnglesV`` in degrees). They are never unit-converted.
+    events : list of Event
+    prefix : str
+        Subject prefix that was stripped from the labels (``'SteveWalk:'``).
+    source : str or None
+        The file the trial was read from.
+    """
+
+    markers: dict
+    rate: float = 100.0
+    units: str = "mm"
+    first_frame: int = 1
+    subject: dict = field(default_factory=dict)
+    outputs: dict = field(default_factory=dict)
+    events: list = field(default_factory=list)
+    prefix: str = ""
+    source: str | None = None
+
+    def __post_init__(self):
+        self.units = normalize_units(self.units)
+        self.rate = float(self.rate)
+        if not self.rate > 0:
+            raise DataError(f"{self._where()}: frame rate must be positive, got {self.rate}")
+        clean = {}
+        n = None
+        for name, arr in self.markers.items():
+            a = np.asarray(arr, dtype=float)
+            if a.ndim != 2 or a.shape[1] != 3:
+                raise DataError(
+                    f"{self._where()}: marker {name!r} must have shape (F, 3), got {a.shape}"
+                )
+            if n is None:
+                n = a.shape[0]
+            elif a.shape[0] != n:
+                raise DataError(
+                    f"{self._where()}: marker {name!r} has {a.shape[0]} frames, "
+                    f"the others have {n}"
+                )
+            clean[str(name)] = a
+        self.markers = clean
+        self.outputs = {str(k): np.asarray(v, dtype=float) for k, v in self.outputs.items()}
+        self.subject = {str(k): float(v) for k, v in self.subject.items()}
+
+    def _where(self) -> str:
+        return self.source or "trial"
+
+    @classmethod
+    def from_arrays(cls, markers: dict, rate: float = 100.0, units: str = "mm", **kwargs) -> "Trial":
+        """Make a trial from a dict of (F, 3) arrays.
+
+        Examples
+        --------
+        >>> t = Trial.from_arrays({"RHIP": np.zeros((2, 3))}, rate=120.0, units="in")
+        >>> t.n_frames, t.units
+        (2, 'in')
+        """
+        return cls(markers=dict(markers), rate=rate, units=units, **kwargs)
+
+    @property
+    def labels(self) -> list:
+        """Marker names in file order."""
+        return list(self.markers)
+
+    @property
+    def n_frames(self) -> int:
+        """Number of frames F."""
+        for a in self.markers.values():
+            return a.shape[0]
+        for a in self.outputs.values():
+            return a.shape[0]
+        return 0
+
+    @property
+    def time(self) -> np.ndarray:
+        """Time of each frame in seconds, shape (F,), starting at 0."""
+        return np.arange(self.n_frames) / self.rate
+
+    def __contains__(self, name: str) -> bool:
+        return name in self.markers
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        return self.markers[name]
+
+    def gaps(self) -> dict:
+        """Number of frames in which each marker is missing."""
+        return {k: int(np.isnan(v).any(axis=1).sum()) for k, v in self.markers.items()}
+
+    def to_units(self, units: str) -> "Trial":
+        """The same trial with positions in ``units`` (a new Trial; arrays shared if unchanged)."""
+        units = normalize_units(units)
+        if units == self.units:
+            return self
+        s = unit_scale(self.units, units)
+        return Trial(
+            markers={k: v * s for k, v in self.markers.items()},
+            rate=self.rate,
+            units=units,
+            first_frame=self.first_frame,
+            subject=dict(self.subject),
+            outputs=dict(self.outputs),
+            events=list(self.events),
+            prefix=self.prefix,
+            source=self.source,
+        )
+
+    def frames(self, start: int = 0, stop: int | None = None, step: int = 1) -> "Trial":
+        """A sub-range of frames, given as 0-based indices like a slice."""
+        sl = slice(start, stop, step)
+        first = self.first_frame + (range(self.n_frames)[sl].start if self.n_frames else 0)
+        return Trial(
+            markers={k: v[sl] for k, v in self.markers.items()},
+            rate=self.rate / step,
+            units=self.units,
+            first_frame=first,
+            subject=dict(self.subject),
+            outputs={k: v[sl] for k, v in self.outputs.items()},
+            events=list(self.events),
+            prefix=self.prefix,
+            source=self.source,
+        )
+
+    def __repr__(self) -> str:
+        src = f", source={self.source!r}" if self.source else ""
+        return (
+            f"Trial({len(self.markers)} markers, {self.n_frames} frames at {self.rate:g} Hz, "
+            f"units={self.units!r}{src})"
+        )
