@@ -1,0 +1,208 @@
+"""From frames to joint angles (phase 2, section 13.5.5).
+
+Once every bone has a frame, what remains is to express it in the target
+representation. Without a hierarchy each frame is taken against the lab. With a
+hierarchy each frame is first expressed relative to its parent,
+``R_local = R_parent.T @ R_child`` (the chapter's "premultiply by the inverse of
+the parent"), and then factored into three Euler/Cardan angles.
+
+Sequences follow scipy.spatial.transform: upper-case letters are intrinsic
+(``'ZXY'``: about z, then the new x, then the newer y; R = Rz Rx Ry), lower-case
+are extrinsic (``'zxy'``: about the fixed z, x, y in turn; R = Ry Rx Rz). All 12
+sequences work: six Cardan/Tait-Bryan (three different letters) and six proper
+Euler (first letter = last letter).
+
+Near gimbal lock (the middle angle at ±90° for Cardan, 0° or 180° for proper
+Euler) the first and third angles are not separately defined; such frames are
+flagged, the third angle is set to zero, nothing raises. Over time the angles are
+made continuous (no jumps of 360°).
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from .frames import matrix_from_axis_angle
+
+__all__ = [
+    "SEQUENCES",
+    "check_sequence",
+    "matrix_from_euler",
+    "euler_from_matrix",
+    "relative_orientation",
+    "unwrap_degrees",
+    "joint_angles",
+]
+
+#: Every valid sequence, intrinsic (upper case) and extrinsic (lower case).
+SEQUENCES = tuple(
+    s
+    for base in ("XYZ", "XZY", "YXZ", "YZX", "ZXY", "ZYX", "XYX", "XZX", "YXY", "YZY", "ZXZ", "ZYZ")
+    for s in (base, base.lower())
+)
+
+#: Gimbal-lock threshold: |cos(middle)| (Cardan) or |sin(middle)| (proper Euler) below this is flagged.
+GIMBAL_TOL = 1e-6
+
+
+def check_sequence(seq: str) -> str:
+    """Return ``seq`` if it is a valid Euler sequence, else raise ValueError with a hint."""
+    if not isinstance(seq, str) or len(seq) != 3 or not (seq.isupper() or seq.islower()):
+        raise ValueError(
+            f"{seq!r} is not an Euler sequence: write three axis letters, all upper case "
+            "(intrinsic, e.g. ZXY) or all lower case (extrinsic, e.g. zxy)"
+        )
+    s = seq.upper()
+    if any(c not in "XYZ" for c in s) or s[0] == s[1] or s[1] == s[2]:
+        raise ValueError(
+            f"{seq!r} is not an Euler sequence: letters must be X, Y, Z and no two neighbours equal"
+        )
+    return seq
+
+
+def matrix_from_euler(seq: str, angles) -> np.ndarray:
+    """Rotation matrices from Euler angles.
+
+    Parameters
+    ----------
+    seq : str
+        e.g. ``'ZXY'`` (intrinsic) or ``'zxy'`` (extrinsic).
+    angles : array, shape (3,) or (F, 3)
+        Degrees, in the order of the letters.
+
+    Returns
+    -------
+    R : array, shape (3, 3) or (F, 3, 3)
+    """
+    check_sequence(seq)
+    a = np.asarray(angles, dtype=float)
+    axes = ["XYZ".index(c) for c in seq.upper()]
+    M = [matrix_from_axis_angle(ax, a[..., n]) for n, ax in enumerate(axes)]
+    if seq.isupper():
+        return M[0] @ M[1] @ M[2]
+    return M[2] @ M[1] @ M[0]
+
+
+def euler_from_matrix(R: np.ndarray, seq: str, continuous: bool = True):
+    """Euler angles of rotation matrices (the inverse of :func:`matrix_from_euler`).
+
+    Parameters
+    ----------
+    R : array, shape (3, 3) or (F, 3, 3)
+        Orthonormal, det +1. NaN frames give NaN angles.
+    seq : str
+        One of :data:`SEQUENCES`.
+    continuous : bool
+        Remove 360-degree jumps between consecutive frames (axis 0 is time).
+
+    Returns
+    -------
+    angles : array, shape (3,) or (F, 3)
+        Degrees. The middle angle is in [-90, 90] (Cardan) or [0, 180] (proper
+        Euler) before the continuity step.
+    gimbal : bool array, shape () or (F,)
+        Frames near gimbal lock (third angle set to 0 there).
+    """
+    check_sequence(seq)
+    R = np.asarray(R, dtype=float)
+    single = R.ndim == 2
+    R = R.reshape(-1, 3, 3)
+    if seq.isupper():
+        ang, gimbal = _intrinsic(R, seq)
+    else:
+        # extrinsic abc == intrinsic CBA with the angles reversed
+        ang, gimbal = _intrinsic(R, seq[::-1].upper())
+        ang = ang[:, ::-1]
+    ang = np.degrees(ang)
+    if continuous and not single:
+        ang = unwrap_degrees(ang)
+    if single:
+        return ang[0], gimbal[0]
+    return ang, gimbal
+
+
+def _intrinsic(R: np.ndarray, seq: str):
+    """Angles (radians) of R = R_i(a) R_j(b) R_k(c) for an upper-case sequence."""
+    i, j, k3 = ("XYZ".index(c) for c in seq)
+    with np.errstate(invalid="ignore"):
+        if i != k3:  # Cardan / Tait-Bryan: three different axes
+            k = k3
+            eps = 1.0 if (j - i) % 3 == 1 else -1.0  # parity of (i, j, k)
+            sb = np.clip(eps * R[:, i, k], -1.0, 1.0)
+            b = np.arcsin(sb)
+            a = np.arctan2(-eps * R[:, j, k], R[:, k, k])
+            c = np.arctan2(-eps * R[:, i, j], R[:, i, i])
+            gimbal = np.abs(np.cos(b)) < GIMBAL_TOL
+            if gimbal.any():
+                # a and c are tied: put the whole turn into a, c = 0
+                # R restricted to the (j, k) block of the first rotation
+                g = gimbal
+                a[g] = np.arctan2(eps * R[g, k, j], R[g, j, j])
+                c[g] = 0.0
+        else:  # proper Euler: first axis = third axis
+            k = 3 - i - j
+            eps = 1.0 if (j - i) % 3 == 1 else -1.0
+            cb = np.clip(R[:, i, i], -1.0, 1.0)
+            b = np.arccos(cb)
+            a = np.arctan2(R[:, j, i], -eps * R[:, k, i])
+            c = np.arctan2(R[:, i, j], eps * R[:, i, k])
+            gimbal = np.abs(np.sin(b)) < GIMBAL_TOL
+            if gimbal.any():
+                g = gimbal
+                # b = 0: R = R_i(a + c); b = pi: R = R_i(a - c) R_j(pi)
+                a[g] = np.arctan2(eps * R[g, k, j], R[g, j, j])
+                c[g] = 0.0
+    gimbal = gimbal & np.isfinite(b)
+    return np.stack([a, b, c], axis=1), gimbal
+
+
+def unwrap_degrees(angles: np.ndarray) -> np.ndarray:
+    """Remove 360-degree jumps along axis 0, skipping over NaN frames.
+
+    Parameters
+    ----------
+    angles : array, shape (F,) or (F, n)
+
+    Returns
+    -------
+    array of the same shape
+    """
+    a = np.array(angles, dtype=float, copy=True)
+    cols = a.reshape(a.shape[0], -1)
+    for n in range(cols.shape[1]):
+        col = cols[:, n]
+        ok = np.isfinite(col)
+        if ok.sum() > 1:
+            col[ok] = np.unwrap(col[ok], period=360.0)
+    return a
+
+
+def relative_orientation(R_parent: np.ndarray, R_child: np.ndarray) -> np.ndarray:
+    """R_parentᵀ R_child: the child's frame in its parent's coordinates.
+
+    Parameters
+    ----------
+    R_parent, R_child : array, shape (F, 3, 3)
+
+    Returns
+    -------
+    array, shape (F, 3, 3)
+    """
+    return np.matmul(np.swapaxes(R_parent, -1, -2), R_child)
+
+
+def joint_angles(R_child, seq: str = "ZXY", R_parent=None, continuous: bool = True):
+    """Angles of a joint relative to its parent, or against the lab when there is none.
+
+    Parameters
+    ----------
+    R_child : array, shape (F, 3, 3)
+    seq : str
+    R_parent : array, shape (F, 3, 3), optional
+
+    Returns
+    -------
+    angles : array, shape (F, 3), degrees
+    gimbal : bool array, shape (F,)
+    """
+    R = R_child if R_parent is None else relative_orientation(R_parent, R_child)
+    return euler_from_matrix(R, seq, continuous=continuous)

@@ -1,0 +1,155 @@
+"""When ``orient`` is undetermined (section 13.5.3).
+
+Three points O, B, C fix a frame only when they span a plane. If B coincides
+with O, or the three are (nearly) on one line, any direction around the line
+would do and the frame is undetermined. We measure this in every frame by
+
+    s = |(B - O) x (C - O)| / (|B - O| |C - O|),
+
+the sine of the angle at O, and call the frame *singular* when s < tol (or when a
+distance is zero). What then happens is a *policy*:
+
+``flag`` (default)
+    the frame is NaN and flagged; everything built from it is NaN and flagged too.
+``hold``
+    use the last good frame's second-axis direction (the chapter's "more than
+    just the current instant in time"). Singular frames before the first good
+    frame have nothing to hold and stay flagged (NaN), as they would when the
+    frames are processed one at a time.
+``fallback``
+    use another marker as the third point in those frames (the chapter's
+    "consider more points").
+``error``
+    stop with a message naming the script line and the first singular frame.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+POLICIES = ("flag", "hold", "fallback", "error")
+
+#: Default threshold on the sine of the angle at the orient's origin (about 0.06 degrees).
+DEFAULT_TOL = 1e-3
+
+
+def singular_measure(p1: np.ndarray, p2: np.ndarray, p3: np.ndarray) -> np.ndarray:
+    """Sine of the angle between p2 - p1 and p3 - p1 in every frame.
+
+    Parameters
+    ----------
+    p1, p2, p3 : array, shape (F, 3)
+
+    Returns
+    -------
+    s : array, shape (F,)
+        In [0, 1]; 0 where a point coincides with p1; NaN where an input is missing.
+    """
+    u = p2 - p1
+    w = p3 - p1
+    c = np.cross(u, w)
+    num = np.sqrt(np.einsum("fi,fi->f", c, c))
+    den = np.sqrt(np.einsum("fi,fi->f", u, u) * np.einsum("fi,fi->f", w, w))
+    with np.errstate(invalid="ignore", divide="ignore"):
+        s = np.where(den > 0, num / np.where(den > 0, den, 1.0), 0.0)
+    s[np.isnan(den)] = np.nan
+    return s
+
+
+def orient_basis(p1, p2, p3, tol: float = DEFAULT_TOL, hold=None):
+    """The two unit directions of an ``orient``, frame by frame, and its singular frames.
+
+    e1 = unit(p2 - p1); e2 = unit part of (p3 - p1) orthogonal to e1.
+
+    Parameters
+    ----------
+    p1, p2, p3 : array, shape (F, 3)
+    tol : float
+        Sine threshold below which a frame is singular.
+    hold : None or "hold"
+        With ``"hold"``, a singular frame in which e1 is defined takes the last
+        good frame's e2, made orthogonal to its own e1. Frames where p2
+        coincides with p1 (no e1 at all) keep the whole last good frame. Frames
+        before the first good frame stay NaN.
+
+    Returns
+    -------
+    e1, e2 : array, shape (F, 3)
+        NaN in singular frames that were not resolved.
+    singular : array of bool, shape (F,)
+        Every frame that was singular (resolved or not).
+    """
+    u = p2 - p1
+    w = p3 - p1
+    nu2 = np.einsum("fi,fi->f", u, u)
+    nw2 = np.einsum("fi,fi->f", w, w)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        nu = np.sqrt(nu2)
+        e1 = u / nu[:, None]
+        v = w - np.einsum("fi,fi->f", w, e1)[:, None] * e1
+        nv = np.sqrt(np.einsum("fi,fi->f", v, v))
+        sine = nv / np.sqrt(nw2)
+        e2 = v / nv[:, None]
+    scale = np.sqrt(np.maximum(nu2, nw2))
+    tiny = 1e-12 * np.where(np.isfinite(scale), scale, 0.0)
+    no_e1 = nu <= tiny
+    singular = no_e1 | (np.sqrt(nw2) <= tiny) | (sine < tol)
+    if not singular.any():
+        return e1, e2, singular
+    e1 = e1.copy()
+    e2 = e2.copy()
+    e1[no_e1] = np.nan
+    e2[singular] = np.nan
+    if hold == "hold":
+        _hold(e1, e2, singular, no_e1, tol)
+    return e1, e2, singular
+
+
+def last_good_index(good: np.ndarray) -> np.ndarray:
+    """For each frame, the index of the last good frame at or before it; -1 before the first."""
+    n = good.shape[0]
+    idx = np.where(good, np.arange(n), -1)
+    np.maximum.accumulate(idx, out=idx)
+    return idx
+
+
+def _hold(e1, e2, singular, no_e1, tol):
+    """Fill singular frames in place from the last good frame (see :func:`orient_basis`)."""
+    good = ~singular & np.isfinite(e2).all(axis=1)
+    if not good.any():
+        return
+    src = last_good_index(good)
+    bad = np.flatnonzero(singular & (src >= 0))
+    # no first axis: keep the whole last good frame
+    gone = no_e1[bad]
+    if gone.any():
+        b = bad[gone]
+        e1[b] = e1[src[b]]
+        e2[b] = e2[src[b]]
+    b = bad[~gone]
+    if b.size:
+        d = e2[src[b]]
+        v = d - np.einsum("fi,fi->f", d, e1[b])[:, None] * e1[b]
+        nv = np.sqrt(np.einsum("fi,fi->f", v, v))
+        ok = nv >= tol
+        with np.errstate(invalid="ignore", divide="ignore"):
+            e2[b] = np.where(ok[:, None], v / nv[:, None], np.nan)
+
+
+def runs(mask: np.ndarray):
+    """Runs of True in a boolean series, as a list of (start, stop) index pairs (stop exclusive)."""
+    m = np.concatenate(([False], np.asarray(mask, bool), [False]))
+    d = np.flatnonzero(m[1:] != m[:-1])
+    return list(zip(d[::2].tolist(), d[1::2].tolist()))
+
+
+def describe_frames(frames, first_frame: int = 0, limit: int = 6) -> str:
+    """Short text for a set of frame indices: ``'12-15, 40'`` (numbered from ``first_frame``)."""
+    frames = np.asarray(frames)
+    mask = np.zeros(int(frames.max()) + 1 if frames.size else 0, bool)
+    mask[frames] = True
+    parts = []
+    for a, b in runs(mask):
+        a, b = a + first_frame, b - 1 + first_frame
+        parts.append(f"{a}" if a == b else f"{a}-{b}")
+    more = "" if len(parts) <= limit else f", ... ({len(parts) - limit} more runs)"
+    return ", ".join(parts[:limit]) + more
