@@ -1,0 +1,354 @@
+"""A pythreejs scene of one trial: markers, tripods, bones and the floor.
+
+Drawn in the chapter's axes (section 13.5): +Y up, the floor in the X-Z plane,
++Z backwards, +X to the performer's right.
+
+- real (captured) markers: small round points, with optional text labels;
+- virtual markers: RGB tripods, the x axis red, y green and z blue;
+- bones: grey lines from the parent joint to the child joint;
+- a floor grid, OrbitControls and a camera that frames the subject.
+
+All tripods share one ``BufferGeometry`` and all bones another. Changing the
+frame or the data only replaces the arrays of those geometries (and moves the
+label sprites); no widget is created after construction, so a slider can move
+the scene as often as it likes without the browser building new views.
+"""
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from .data import MotionData
+
+__all__ = ["Scene", "tripod_segments", "bone_segments", "AXIS_COLOURS"]
+
+#: Colours of the x, y and z axes of a tripod (red, green, blue).
+AXIS_COLOURS = np.array([[0.9, 0.1, 0.1], [0.1, 0.7, 0.1], [0.1, 0.2, 0.95]], dtype=np.float32)
+
+_MARKER_COLOUR = "#303030"
+_BONE_COLOUR = "#8a8a8a"
+_HIGHLIGHT_COLOUR = "#ff9900"
+_BACKGROUND = "#fafafa"
+
+
+def _park(points, fallback):
+    """Replace non-finite rows of ``points`` (..., 3) by ``fallback`` (3,)."""
+    bad = ~np.all(np.isfinite(points), axis=-1)
+    if np.any(bad):
+        points = points.copy()
+        points[bad] = fallback
+    return points
+
+
+def tripod_segments(positions, orientations, size, park=(0.0, 0.0, 0.0)):
+    """Line-segment vertices of tripods for every frame.
+
+    Parameters
+    ----------
+    positions : ndarray, shape (F, M, 3)
+        Origins of M tripods.
+    orientations : ndarray, shape (F, M, 3, 3)
+        Columns are the tripods' unit x, y, z axes.
+    size : float
+        Length of every axis, in the units of ``positions``.
+    park : array_like, shape (3,)
+        Where a tripod with no finite origin is collapsed to (it then draws nothing).
+
+    Returns
+    -------
+    ndarray, shape (F, M * 6, 3), float32
+        For each tripod, the segments origin->x end, origin->y end,
+        origin->z end. A tripod whose orientation is undefined (NaN) is
+        collapsed onto its origin.
+    """
+    p = np.asarray(positions, dtype=float)
+    r = np.asarray(orientations, dtype=float)
+    f, m = p.shape[:2]
+    p = _park(p, np.asarray(park, dtype=float))
+    ends = p[:, :, None, :] + size * np.swapaxes(r, -1, -2)  # (F, M, axis, xyz)
+    bad = ~np.all(np.isfinite(ends), axis=-1)
+    if np.any(bad):
+        ends = np.where(bad[..., None], p[:, :, None, :], ends)
+    seg = np.empty((f, m, 3, 2, 3), dtype=np.float32)
+    seg[:, :, :, 0, :] = p[:, :, None, :]
+    seg[:, :, :, 1, :] = ends
+    return seg.reshape(f, m * 6, 3)
+
+
+def bone_segments(parents, children, park=(0.0, 0.0, 0.0)):
+    """Line-segment vertices of bones for every frame.
+
+    Parameters
+    ----------
+    parents, children : ndarray, shape (F, B, 3)
+        Positions of the two ends of B bones.
+    park : array_like, shape (3,)
+        Where a bone with a non-finite end is collapsed to.
+
+    Returns
+    -------
+    ndarray, shape (F, B * 2, 3), float32
+    """
+    a = np.asarray(parents, dtype=float)
+    b = np.asarray(children, dtype=float)
+    f, n = a.shape[:2]
+    seg = np.empty((f, n, 2, 3), dtype=np.float32)
+    seg[:, :, 0] = a
+    seg[:, :, 1] = b
+    bad = ~np.all(np.isfinite(seg), axis=(-1, -2))
+    if np.any(bad):
+        seg[bad] = np.asarray(park, dtype=np.float32)
+    return seg.reshape(f, n * 2, 3)
+
+
+def _disc_texture(p3, n=32):
+    """A white disc with soft alpha on a transparent square: round points."""
+    yy, xx = np.mgrid[0:n, 0:n]
+    d = np.hypot(xx - (n - 1) / 2, yy - (n - 1) / 2) / (n / 2)
+    img = np.zeros((n, n, 4), dtype=np.uint8)
+    img[..., :3] = 255
+    img[..., 3] = np.clip((1.0 - d) * 4 * 255, 0, 255).astype(np.uint8)
+    # a darker rim so the point reads as a small sphere
+    img[..., :3] = np.clip(255 * (1.15 - 0.5 * d), 0, 255).astype(np.uint8)[..., None]
+    return p3.DataTexture(data=img, format="RGBAFormat", type="UnsignedByteType",
+                          magFilter="LinearFilter", minFilter="LinearFilter")
+
+
+class Scene:
+    """Interactive 3D view of a :class:`MotionData`.
+
+    Parameters
+    ----------
+    data : MotionData
+        What to draw. Later data passed to :meth:`update` may hold fewer virtual
+        markers (e.g. the state after command k), never other ones: the buffers
+        are sized once for ``data.names`` (or ``names``).
+    names : list of str, optional
+        Every virtual marker that may appear; defaults to ``data.names``.
+    frame : int
+        First frame shown.
+    width, height : int
+        Size of the canvas in pixels.
+    tripod_size : float, optional
+        Axis length in data units; default 12 % of the subject's size.
+    labels : {"auto", "all", "virtual", "real", None}
+        Which markers get a text label. ``"auto"`` labels all of them when
+        there are at most 40, else only the virtual ones.
+    marker_size : float, optional
+        Diameter of the real markers in data units; default 2.5 % of the size.
+
+    Attributes
+    ----------
+    renderer : pythreejs.Renderer
+        The widget to display.
+    tripods, bones, markers : pythreejs.LineSegments, pythreejs.LineSegments, pythreejs.Points
+    counters : dict of str to int
+        ``frame_updates``, ``data_updates``.
+    timings : dict of str to float
+        Seconds spent in the last ``prepare`` (array building) and ``send``
+        (assigning buffers).
+    """
+
+    def __init__(self, data: MotionData, names=None, frame=0, width=640, height=480,
+                 tripod_size=None, labels="auto", marker_size=None):
+        import pythreejs as p3
+
+        self._p3 = p3
+        self.names = list(names) if names is not None else list(data.names)
+        self.real_names = list(data.real)
+        self.bone_pairs = list(data.bones)
+        self.centre, self.size, self.floor = data.extent()
+        self.tripod_size = float(tripod_size) if tripod_size else 0.12 * self.size
+        self.marker_size = float(marker_size) if marker_size else 0.025 * self.size
+        self.counters = {"frame_updates": 0, "data_updates": 0}
+        self.timings = {"prepare": 0.0, "send": 0.0}
+        self.frame = 0
+        self.highlighted = None
+        park = np.array([self.centre[0], self.floor, self.centre[2]])
+        self._park = park
+
+        m, b, n = len(self.names), len(self.bone_pairs), len(self.real_names)
+        # --- tripods: one geometry, fixed size (M * 6 vertices) -------------
+        colours = np.tile(np.repeat(AXIS_COLOURS, 2, axis=0), (max(m, 1), 1))
+        self._tripod_pos = p3.BufferAttribute(array=np.zeros((max(m, 1) * 6, 3), np.float32),
+                                              normalized=False)
+        tri_geom = p3.BufferGeometry(attributes={
+            "position": self._tripod_pos,
+            "color": p3.BufferAttribute(array=colours.astype(np.float32), normalized=False),
+        })
+        self.tripods = p3.LineSegments(
+            geometry=tri_geom,
+            material=p3.LineBasicMaterial(vertexColors="VertexColors", linewidth=2),
+            frustumCulled=False,
+        )
+        # --- bones: one geometry (B * 2 vertices) --------------------------
+        self._bone_pos = p3.BufferAttribute(array=np.zeros((max(b, 1) * 2, 3), np.float32),
+                                            normalized=False)
+        self.bones = p3.LineSegments(
+            geometry=p3.BufferGeometry(attributes={"position": self._bone_pos}),
+            material=p3.LineBasicMaterial(color=_BONE_COLOUR, linewidth=3),
+            frustumCulled=False,
+        )
+        # --- real markers: one Points geometry ------------------------------
+        self._marker_pos = p3.BufferAttribute(array=np.zeros((max(n, 1), 3), np.float32),
+                                              normalized=False)
+        self.markers = p3.Points(
+            geometry=p3.BufferGeometry(attributes={"position": self._marker_pos}),
+            material=p3.PointsMaterial(color=_MARKER_COLOUR, size=self.marker_size,
+                                       sizeAttenuation=True, map=_disc_texture(p3),
+                                       transparent=True, alphaTest=0.3),
+            frustumCulled=False,
+        )
+        # --- highlight of the marker the current command made ----------------
+        self.highlight_mesh = p3.Mesh(
+            geometry=p3.SphereGeometry(radius=0.5 * self.tripod_size, widthSegments=12,
+                                       heightSegments=8),
+            material=p3.MeshBasicMaterial(color=_HIGHLIGHT_COLOUR, wireframe=True),
+            visible=False,
+        )
+        # --- labels -----------------------------------------------------------
+        if labels == "auto":
+            labels = "all" if n + m <= 40 else "virtual"
+        wanted = {"all": self.real_names + self.names, "virtual": self.names,
+                  "real": self.real_names}.get(labels, [])
+        self.label_sprites = {}
+        for name in wanted:
+            virtual = name in self.names
+            tex = p3.TextTexture(string=name, color="#1f3f8f" if virtual else "#505050",
+                                 size=48, squareTexture=False)
+            h = 0.035 * self.size
+            sprite = p3.Sprite(
+                material=p3.SpriteMaterial(map=tex, transparent=True, depthTest=False,
+                                           sizeAttenuation=True),
+                scale=(h * max(len(name), 2) * 0.6, h, 1.0),
+            )
+            self.label_sprites[name] = sprite
+        # --- floor, camera, lights ------------------------------------------
+        grid_size = float(10 ** np.ceil(np.log10(2.5 * self.size)))
+        if grid_size > 4 * self.size:
+            grid_size /= 2
+        self.grid = p3.GridHelper(size=grid_size, divisions=20, colorCenterLine="#9a9a9a",
+                                  colorGrid="#d0d0d0",
+                                  position=(float(self.centre[0]), self.floor,
+                                            float(self.centre[2])))
+        self.axes = p3.AxesHelper(size=0.25 * self.size,
+                                  position=(float(self.centre[0] - 0.6 * self.size),
+                                            self.floor, float(self.centre[2] - 0.6 * self.size)))
+        c = self.centre
+        d = 2.2 * self.size
+        # front-right of the performer, who faces -Z
+        cam_pos = (float(c[0] + 0.55 * d), float(c[1] + 0.3 * d), float(c[2] - 0.8 * d))
+        self.camera = p3.PerspectiveCamera(position=cam_pos, up=(0, 1, 0), fov=40,
+                                           aspect=width / height, near=self.size / 100,
+                                           far=self.size * 100,
+                                           children=[p3.DirectionalLight(intensity=0.6,
+                                                                         position=(1, 1, 1))])
+        self.controls = p3.OrbitControls(controlling=self.camera,
+                                         target=tuple(float(v) for v in c))
+        self.camera.lookAt(tuple(float(v) for v in c))
+        self.scene = p3.Scene(
+            children=[self.grid, self.axes, self.bones, self.tripods, self.markers,
+                      self.highlight_mesh, *self.label_sprites.values(), self.camera,
+                      p3.AmbientLight(intensity=0.6)],
+            background=_BACKGROUND,
+        )
+        self.renderer = p3.Renderer(scene=self.scene, camera=self.camera,
+                                    controls=[self.controls], width=width, height=height,
+                                    antialias=True)
+        self.update(data, frame=frame)
+
+    # ------------------------------------------------------------------
+    def update(self, data: MotionData, frame=None, highlight=None):
+        """Show new data (new parameters, or the state after another command).
+
+        Parameters
+        ----------
+        data : MotionData
+            Must have the same frame count; its virtual markers must be among
+            ``self.names``. Missing ones are collapsed (not drawn).
+        frame : int, optional
+            Frame to show; default the current one.
+        highlight : str, optional
+            Virtual marker to ring (e.g. the one the current command made).
+        """
+        t0 = time.perf_counter()
+        f = data.n_frames
+        nan3 = np.full((f, 3), np.nan)
+        nan33 = np.full((f, 3, 3), np.nan)
+        pos = np.stack([data.positions.get(k, nan3) for k in self.names], axis=1) \
+            if self.names else np.full((f, 1, 3), np.nan)
+        rot = np.stack([data.orientations.get(k, nan33) for k in self.names], axis=1) \
+            if self.names else np.full((f, 1, 3, 3), np.nan)
+        self._pos_all = pos
+        self._tripods_all = tripod_segments(pos, rot, self.tripod_size, self._park)
+        if self.bone_pairs:
+            par = np.stack([data.positions.get(p, nan3) for _, p in self.bone_pairs], axis=1)
+            chi = np.stack([data.positions.get(c, nan3) for c, _ in self.bone_pairs], axis=1)
+        else:
+            par = chi = np.full((f, 1, 3), np.nan)
+        self._bones_all = bone_segments(par, chi, self._park)
+        if self.real_names:
+            real = np.stack([data.real[k] for k in self.real_names], axis=1)
+        else:
+            real = np.full((f, 1, 3), np.nan)
+        self._real_all = _park(real, self._park).astype(np.float32)
+        self._label_src = {}
+        for name in self.label_sprites:
+            self._label_src[name] = data.positions.get(name, data.real.get(name, nan3))
+        self.n_frames = f
+        if highlight is not None or self.highlighted not in data.positions:
+            self.highlighted = highlight if highlight in data.positions else None
+        self.timings["prepare"] = time.perf_counter() - t0
+        self.counters["data_updates"] += 1
+        self.set_frame(self.frame if frame is None else frame, _count=False)
+
+    def set_frame(self, frame, _count=True):
+        """Show frame ``frame`` (0-based) by replacing the buffer arrays in place.
+
+        Parameters
+        ----------
+        frame : int
+        """
+        t0 = time.perf_counter()
+        i = int(np.clip(frame, 0, max(self.n_frames - 1, 0)))
+        self.frame = i
+        if self.n_frames:
+            self._tripod_pos.array = np.ascontiguousarray(self._tripods_all[i])
+            self._bone_pos.array = np.ascontiguousarray(self._bones_all[i])
+            self._marker_pos.array = np.ascontiguousarray(self._real_all[i])
+            lift = np.array([0.0, 0.05 * self.size, 0.0])
+            for name, sprite in self.label_sprites.items():
+                p = self._label_src[name][i]
+                ok = bool(np.all(np.isfinite(p)))
+                if ok:
+                    sprite.position = tuple(float(v) for v in p + lift)
+                if sprite.visible != ok:
+                    sprite.visible = ok
+            h = self.highlighted
+            if h is not None:
+                p = self._pos_all[i, self.names.index(h)]
+                ok = bool(np.all(np.isfinite(p)))
+                if ok:
+                    self.highlight_mesh.position = tuple(float(v) for v in p)
+                self.highlight_mesh.visible = ok
+            elif self.highlight_mesh.visible:
+                self.highlight_mesh.visible = False
+        self.timings["send"] = time.perf_counter() - t0
+        if _count:
+            self.counters["frame_updates"] += 1
+
+    def buffers(self):
+        """Arrays currently shown, for tests.
+
+        Returns
+        -------
+        dict of str to ndarray
+            ``tripods`` (M*6, 3), ``bones`` (B*2, 3), ``markers`` (N, 3).
+        """
+        return {"tripods": np.asarray(self._tripod_pos.array),
+                "bones": np.asarray(self._bone_pos.array),
+                "markers": np.asarray(self._marker_pos.array)}
+
+    def _repr_mimebundle_(self, **kwargs):
+        return self.renderer._repr_mimebundle_(**kwargs)
