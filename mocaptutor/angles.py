@@ -14,7 +14,8 @@ Euler (first letter = last letter).
 
 Near gimbal lock (the middle angle at ±90° for Cardan, 0° or 180° for proper
 Euler) the first and third angles are not separately defined; such frames are
-flagged, the third angle is set to zero, nothing raises. Over time the angles are
+flagged, and where they cannot be told apart at all the third angle is set to
+zero; nothing raises. Over time the angles are
 made continuous (no jumps of 360°).
 """
 from __future__ import annotations
@@ -42,6 +43,8 @@ SEQUENCES = tuple(
 
 #: Gimbal-lock threshold: |cos(middle)| (Cardan) or |sin(middle)| (proper Euler) below this is flagged.
 GIMBAL_TOL = 1e-6
+# below this the first and third angles cannot be told apart in float64: c is set to 0
+_LOCKED = 1e-10
 
 
 def check_sequence(seq: str) -> str:
@@ -100,7 +103,7 @@ def euler_from_matrix(R: np.ndarray, seq: str, continuous: bool = True):
         Degrees. The middle angle is in [-90, 90] (Cardan) or [0, 180] (proper
         Euler) before the continuity step.
     gimbal : bool array, shape () or (F,)
-        Frames near gimbal lock (third angle set to 0 there).
+        Frames near gimbal lock (the third angle is 0 where fully locked).
     """
     check_sequence(seq)
     R = np.asarray(R, dtype=float)
@@ -127,27 +130,29 @@ def _intrinsic(R: np.ndarray, seq: str):
         if i != k3:  # Cardan / Tait-Bryan: three different axes
             k = k3
             eps = 1.0 if (j - i) % 3 == 1 else -1.0  # parity of (i, j, k)
-            sb = np.clip(eps * R[:, i, k], -1.0, 1.0)
-            b = np.arcsin(sb)
+            # atan2 rather than asin keeps the middle angle accurate near +-90 degrees
+            cb = np.hypot(R[:, i, i], R[:, i, j])
+            b = np.arctan2(eps * R[:, i, k], cb)
             a = np.arctan2(-eps * R[:, j, k], R[:, k, k])
             c = np.arctan2(-eps * R[:, i, j], R[:, i, i])
-            gimbal = np.abs(np.cos(b)) < GIMBAL_TOL
-            if gimbal.any():
+            gimbal = cb < GIMBAL_TOL
+            locked = cb < _LOCKED
+            if locked.any():
                 # a and c are tied: put the whole turn into a, c = 0
-                # R restricted to the (j, k) block of the first rotation
-                g = gimbal
+                g = locked
                 a[g] = np.arctan2(eps * R[g, k, j], R[g, j, j])
                 c[g] = 0.0
         else:  # proper Euler: first axis = third axis
             k = 3 - i - j
             eps = 1.0 if (j - i) % 3 == 1 else -1.0
-            cb = np.clip(R[:, i, i], -1.0, 1.0)
-            b = np.arccos(cb)
+            sb = np.hypot(R[:, i, j], R[:, i, k])
+            b = np.arctan2(sb, R[:, i, i])
             a = np.arctan2(R[:, j, i], -eps * R[:, k, i])
             c = np.arctan2(R[:, i, j], eps * R[:, i, k])
-            gimbal = np.abs(np.sin(b)) < GIMBAL_TOL
-            if gimbal.any():
-                g = gimbal
+            gimbal = sb < GIMBAL_TOL
+            locked = sb < _LOCKED
+            if locked.any():
+                g = locked
                 # b = 0: R = R_i(a + c); b = pi: R = R_i(a - c) R_j(pi)
                 a[g] = np.arctan2(eps * R[g, k, j], R[g, j, j])
                 c[g] = 0.0

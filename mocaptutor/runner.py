@@ -216,7 +216,7 @@ def run(script, trial: Trial, params: dict | None = None, engine: str = "vector"
     values = script.resolve_params(params, trial.subject)
     if script.units is not None:
         trial = trial.to_units(script.units)
-    cmds = _select(script, stop, passes)
+    cmds = [(i, c) for i, c in _select(script, stop, passes) if c.applies(trial.markers)]
     _check_names(script, cmds, trial)
     default_policy = singular or script.singular
     default_tol = tol if tol is not None else (script.tol if script.tol is not None else DEFAULT_TOL)

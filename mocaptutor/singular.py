@@ -101,6 +101,8 @@ def orient_basis(p1, p2, p3, tol: float = DEFAULT_TOL, hold=None):
     e2[singular] = np.nan
     if hold == "hold":
         _hold(e1, e2, singular, no_e1, tol)
+    # a frame that stays undetermined is wholly NaN, not half a frame
+    e1[singular & np.isnan(e2).any(axis=1)] = np.nan
     return e1, e2, singular
 
 

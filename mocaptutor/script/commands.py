@@ -24,6 +24,9 @@ class Command:
 
     #: the marker this command writes
     target: str = ""
+    #: run only if the trial has all these markers (``if=``) / none of them (``unless=``)
+    when: tuple = ()
+    unless: tuple = ()
 
     @property
     def kind(self) -> str:
@@ -36,6 +39,10 @@ class Command:
     def exprs(self) -> list:
         """Number arguments."""
         return []
+
+    def applies(self, labels) -> bool:
+        """Whether the command runs on a trial with these marker labels (``if=`` / ``unless=``)."""
+        return all(m in labels for m in self.when) and not any(m in labels for m in self.unless)
 
     def creates(self) -> bool:
         """Whether the command may create its target (else the target must already exist)."""

@@ -26,6 +26,8 @@ FUNCTIONS = {
     "abs": lambda x: abs(x),
     "min": lambda *a: min(a),
     "max": lambda *a: max(a),
+    # ifzero(a, b): a, or b where a is 0 ("0 means not measured", as subject parameters often say)
+    "ifzero": lambda a, b: b if a == 0 else a,
 }
 CONSTANTS = {"pi": math.pi}
 MAX_LENGTH = 500

@@ -52,6 +52,7 @@ _USAGE = {
     "units": "units in|mm|cm|m",
     "param": "param NAME VALUE   (e.g. param thigh 15)",
     "singular": "singular flag|hold|error [tol=0.001]",
+    "if": "any marker command may end with if=NAME[,NAME] or unless=NAME[,NAME]",
     "pass": "pass NAME   (e.g. pass 2)",
     "joint": "joint CHILD [PARENT] [SEQUENCE]   (e.g. joint rknee rhips ZXY)",
     "angles": "angles NAME PROXIMAL DISTAL SEQUENCE [sign=+++] [order=123] [offset=0,0,0]",
@@ -197,7 +198,14 @@ class _Parser:
         word = head.text.lower()
         args = toks[1:]
         if word in MARKER_COMMANDS:
-            cmd = getattr(self, "_" + word)(args, n, head, raw.strip())
+            allowed = ("if", "unless") + (("policy", "fallback", "tol") if word == "orient" else ())
+            pos, self._opts = self._split_options(args, allowed, n)
+            cmd = getattr(self, "_" + word)(pos, n, head, raw.strip())
+            for key in ("if", "unless"):
+                if key in self._opts:
+                    tok = self._opts[key]
+                    names = tuple(self._name(_Tok(t, tok.col), n) for t in tok.text.split(","))
+                    setattr(cmd, "when" if key == "if" else "unless", names)
             self.script.commands.append(cmd)
             if word in ("position", "copy", "chord"):
                 self.made.setdefault(cmd.target, n)
@@ -338,8 +346,8 @@ class _Parser:
         j, t, s = (self._read(a, n) for a in args[1:4])
         return Chord(target=target, j=j, t=t, s=s, delta=self._expr(args[4], n), **self._base(n, head, raw))
 
-    def _orient(self, args, n, head, raw):
-        pos, opts = self._split_options(args, ("policy", "fallback", "tol"), n)
+    def _orient(self, pos, n, head, raw):
+        opts = self._opts
         self._count("orient", pos, 5, n, head)
         is_ax = [bool(AXIS_RE.match(t.text)) for t in pos]
         if is_ax[2] and is_ax[4] and not is_ax[1] and not is_ax[3]:
