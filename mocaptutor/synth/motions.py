@@ -225,8 +225,9 @@ def straight_leg(t, rng, body: Body, hold: float = 0.4, bent: float = 25.0) -> P
     -----
     The right hip neither abducts nor rotates, so at full extension RHIP, RKNE and
     RANK are exactly collinear: the chapter's knee ``orient`` is singular there
-    (13.5.3, 13.5.4). The hip keeps flexing slowly while the knee is straight, so a
-    policy that holds an old direction is measurably (but boundedly) wrong.
+    (13.5.3, 13.5.4). The hip keeps flexing and the pelvis keeps turning (up to
+    +-5 degrees about y) while the knee is straight, so a policy that holds an old
+    direction is measurably, but boundedly, wrong.
     """
     F = len(t)
     T = t[-1] if F > 1 else 1.0
@@ -238,6 +239,7 @@ def straight_leg(t, rng, body: Body, hold: float = 0.4, bent: float = 25.0) -> P
     ph = rng.uniform(0, 2 * np.pi)
     hip_r = 5 + 0.5 * kr + 6 * np.sin(2 * np.pi * u + ph)
     ang = {
+        "root": _zxy(F, y=5 * np.sin(2 * np.pi * u + ph)),
         "rhips": limb(F, "r", hip_r),
         "rknee": knee(F, "r", kr),
         "rankle": limb(F, "r", kr - hip_r),

@@ -296,7 +296,7 @@ def save(perf: Performance, path) -> None:
     ``<joint>JC`` (mm) and every joint's angles as a point ``<joint>Angles``
     (degrees) listed in POINT:ANGLES. The group ``SYNTH`` holds the skeleton
     (JOINTS, PARENTS, SEQUENCES, ENDS), the true parameters (PARAM_NAMES,
-    PARAM_VALUES) and the settings as JSON (SETTINGS, in pieces of 200
+    PARAM_VALUES, and exactly as JSON in PARAMS_JSON) and the settings as JSON (SETTINGS, in pieces of 200
     characters). Data are 4-byte floats: :func:`load` gives everything back
     within float32 precision.
 
@@ -337,6 +337,7 @@ def save(perf: Performance, path) -> None:
     io._set_param(c, _GROUP, "JOINT_POINTS", joint_labels)
     io._set_param(c, _GROUP, "PARAM_NAMES", names)
     io._set_param(c, _GROUP, "PARAM_VALUES", [float(truth.params[k]) for k in names])
+    io._set_param(c, _GROUP, "PARAMS_JSON", _chunks(json.dumps(truth.params, sort_keys=True)))
     io._set_param(c, _GROUP, "SETTINGS", _chunks(json.dumps(perf.settings, sort_keys=True)))
     io._write_ezc3d(c, path)
 
@@ -379,6 +380,9 @@ def load(path, units: str = "in") -> Performance:
     pnames = strings("PARAM_NAMES")
     pvals = np.asarray(grp["PARAM_VALUES"]["value"], dtype=float).reshape(-1)
     params = dict(zip(pnames, (float(v) for v in pvals)))
+    if "PARAMS_JSON" in grp:  # exact values (PARAM_VALUES are 4-byte floats)
+        exact = json.loads("".join(str(s) for s in grp["PARAMS_JSON"]["value"]))
+        params = {k: float(exact.get(k, v)) for k, v in params.items()}
     settings = json.loads("".join(str(s) for s in grp["SETTINGS"]["value"]).strip() or "{}")
 
     markers = dict(trial.markers)
