@@ -5,6 +5,7 @@ offsets, rotational offsets) cannot be read off the body; they are estimated, an
 taken over many frames give good estimates. This module holds the few measurements the
 bundled scripts need:
 
+- :func:`mean_distance`: mean distance between two markers (e.g. a pelvis width).
 - :func:`bone_lengths`: run the first pass of a script (joint positions from markers, no bone
   lengths yet) and average each joint-to-parent distance over the frames. This is how the
   chapter's two-pass scripts get their ``thigh`` / ``shin`` parameters.
@@ -36,6 +37,14 @@ def _mean(x, what):
 
 def _mean_distance(a, b, what):
     return _mean(np.linalg.norm(np.asarray(a, float) - np.asarray(b, float), axis=-1), what)
+
+
+def mean_distance(trial, a, b) -> float:
+    """Mean distance between markers ``a`` and ``b`` over the frames that have both (trial units)."""
+    for m in (a, b):
+        if m not in trial.markers:
+            raise DataError(f"the trial has no marker {m!r}")
+    return _mean_distance(trial.markers[a], trial.markers[b], f"the distance {a}-{b}")
 
 
 def bone_lengths(script, trial, params=None, passes="1") -> dict:
