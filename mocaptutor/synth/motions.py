@@ -24,6 +24,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from scipy.spatial.transform import Rotation
+
 from .body import Body, Pose, forward_kinematics
 
 __all__ = ["MOTIONS", "DEFAULT_SECONDS", "make_pose", "LIMITS", "CALIBRATION_POSE"]
@@ -72,6 +74,24 @@ def _bump(s, centre, width):
     return np.exp(-0.5 * (d / width) ** 2)
 
 
+def _flat_feet(ang: dict, toe_out: float = 0.0) -> dict:
+    """Set the ankle angles so that both feet are level (y up), toes turned out by ``toe_out`` degrees."""
+    def R(name):
+        a = ang.get(name)
+        return None if a is None else Rotation.from_euler("ZXY", a, degrees=True)
+
+    for sd in "rl":
+        chain = [R(n) for n in ("root", f"{sd}hips", f"{sd}knee")]
+        F = next(len(a) for a in ang.values())
+        lab = Rotation.identity(F)
+        for r in chain:
+            if r is not None:
+                lab = lab * r
+        target = Rotation.from_euler("y", np.full((F, 1), -_side_sign(sd) * toe_out), degrees=True)
+        ang[f"{sd}ankle"] = (lab.inv() * target).as_euler("ZXY", degrees=True)
+    return ang
+
+
 def _plant(body: Body, pose: Pose, where=(0.0, ANKLE_HEIGHT, 0.0)) -> Pose:
     """Shift the root so that the midpoint of the ankles stays at ``where``."""
     pos, _ = forward_kinematics(body, pose)
@@ -104,10 +124,9 @@ def calibration(t, rng, body: Body) -> Pose:
     for sd in "rl":
         ang[f"{sd}hips"] = limb(F, sd, c["hip_flex"], c["hip_abd"])
         ang[f"{sd}knee"] = knee(F, sd, c["knee_flex"])
-        ang[f"{sd}ankle"] = limb(F, sd, c["knee_flex"] - c["hip_flex"])  # foot flat
         ang[f"{sd}shoulder"] = limb(F, sd, c["shoulder_flex"], c["shoulder_abd"])
         ang[f"{sd}elbow"] = limb(F, sd, c["elbow_flex"], 0.0, c["pronation"])
-    return _plant(body, Pose(np.zeros((F, 3)), ang))
+    return _plant(body, Pose(np.zeros((F, 3)), _flat_feet(ang)))
 
 
 def walk(t, rng, body: Body, speed: float = 50.0, period: float = 1.1) -> Pose:
@@ -177,10 +196,9 @@ def squat(t, rng, body: Body, period: float = 3.0, depth: float = 1.0) -> Pose:
     for sd in "rl":
         ang[f"{sd}hips"] = limb(F, sd, hip, 5.0, -10.0)
         ang[f"{sd}knee"] = knee(F, sd, kn)
-        ang[f"{sd}ankle"] = limb(F, sd, tilt - hip + kn)   # the foot stays flat
         ang[f"{sd}shoulder"] = limb(F, sd, 70 * d, 5.0)
         ang[f"{sd}elbow"] = limb(F, sd, 10 + 20 * d, 0.0, 60.0)
-    return _plant(body, Pose(np.zeros((F, 3)), ang))
+    return _plant(body, Pose(np.zeros((F, 3)), _flat_feet(ang, toe_out=10.0)))
 
 
 def rom(t, rng, body: Body) -> Pose:
