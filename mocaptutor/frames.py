@@ -118,9 +118,11 @@ def position(p2: np.ndarray, R2: np.ndarray, p3: np.ndarray, t: float):
         ``R2`` itself (not a copy).
     """
     if t == 0.0:
-        p1 = p2.copy()
+        p1 = np.array(p2, order="F", copy=True)
     else:
-        p1 = p2 + t * (p3 - p2)
+        p1 = p3 - p2
+        p1 *= t
+        p1 += p2
     return p1, R2
 
 
@@ -138,14 +140,11 @@ def move(p: np.ndarray, R: np.ndarray, offset) -> np.ndarray:
     p : array, shape (F, 3)
         p + R @ offset. The orientation does not change.
     """
-    x, y, z = (float(v) for v in offset)
-    out = p.copy()
-    if x:
-        out += x * R[:, :, 0]
-    if y:
-        out += y * R[:, :, 1]
-    if z:
-        out += z * R[:, :, 2]
+    out = np.array(p, order="F", copy=True)
+    for axis, d in enumerate(offset):
+        d = float(d)
+        if d:
+            out += d * R[:, :, axis]
     return out
 
 
@@ -188,26 +187,29 @@ def frame_from_axes(e1: np.ndarray, a1: Axis, e2: np.ndarray, a2: Axis) -> np.nd
     e1, e2 : array, shape (F, 3), orthonormal. The third column is the cross
     product that makes the frame right-handed: for axes (i, j, k) in cyclic order
     col_k = col_i x col_j, otherwise col_k = col_j x col_i.
+
+    Returns an (F, 3, 3) array in column-major memory order, so that each
+    entry R[:, r, c] is contiguous over frames (fast for the other operations).
     """
-    ci = a1.sign * e1
-    cj = a2.sign * e2
     i, j = a1.index, a2.index
     k = 3 - i - j
+    R = np.empty(e1.shape[:-1] + (3, 3), order="F")
+    ci = R[..., :, i]
+    cj = R[..., :, j]
+    np.multiply(e1, a1.sign, out=ci)
+    np.multiply(e2, a2.sign, out=cj)
     if (j - i) % 3 == 1:  # (i, j, k) cyclic: x y z, y z x, z x y
-        ck = _cross(ci, cj)
+        _cross(ci, cj, out=R[..., :, k])
     else:
-        ck = _cross(cj, ci)
-    R = np.empty(e1.shape[:-1] + (3, 3))
-    R[..., :, i] = ci
-    R[..., :, j] = cj
-    R[..., :, k] = ck
+        _cross(cj, ci, out=R[..., :, k])
     return R
 
 
 def rotate(R: np.ndarray, axis: Axis, degrees: float) -> np.ndarray:
     """``rotate m a deg``: turn m about its own axis a by deg (right-hand rule).
 
-    ``x-`` turns the other way: R' = R @ Rot(axis letter, sign * deg).
+    ``x-`` turns the other way: R' = R @ Rot(axis letter, sign * deg). The
+    axis itself stays; the other two columns turn in their plane.
 
     Parameters
     ----------
@@ -217,8 +219,19 @@ def rotate(R: np.ndarray, axis: Axis, degrees: float) -> np.ndarray:
     -------
     R : array, shape (F, 3, 3)
     """
-    M = matrix_from_axis_angle(axis.index, axis.sign * float(degrees))
-    return R @ M
+    i = axis.index
+    a = np.radians(axis.sign * float(degrees))
+    c, s = np.cos(a), np.sin(a)
+    j, k = (i + 1) % 3, (i + 2) % 3
+    out = np.empty(R.shape, order="F")
+    out[..., :, i] = R[..., :, i]
+    # columns j and k of R @ Rot_i(a): ( c*Rj + s*Rk , -s*Rj + c*Rk )
+    Rj, Rk = R[..., :, j], R[..., :, k]
+    np.multiply(Rj, c, out=out[..., :, j])
+    out[..., :, j] += s * Rk
+    np.multiply(Rk, c, out=out[..., :, k])
+    out[..., :, k] -= s * Rj
+    return out
 
 
 def copy(p2: np.ndarray, R2: np.ndarray):
@@ -262,12 +275,13 @@ def chord(pj, pt, ps, delta: float):
     return p, bad
 
 
-def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+def _cross(a: np.ndarray, b: np.ndarray, out=None) -> np.ndarray:
     """Cross product of (F, 3) arrays, written out (faster than np.cross for small rows)."""
-    out = np.empty(np.broadcast_shapes(a.shape, b.shape))
+    if out is None:
+        out = np.empty(np.broadcast_shapes(a.shape, b.shape), order="F")
     a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
     b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
-    out[..., 0] = a1 * b2 - a2 * b1
-    out[..., 1] = a2 * b0 - a0 * b2
-    out[..., 2] = a0 * b1 - a1 * b0
+    np.subtract(a1 * b2, a2 * b1, out=out[..., 0])
+    np.subtract(a2 * b0, a0 * b2, out=out[..., 1])
+    np.subtract(a0 * b1, a1 * b0, out=out[..., 2])
     return out

@@ -243,6 +243,8 @@ def run(script, trial: Trial, params: dict | None = None, engine: str = "vector"
 
 def _real(trial, name, F):
     p = trial.markers[name]
+    if p.strides[0] != p.itemsize:  # keep each coordinate contiguous over frames (fast columns)
+        p = np.asfortranarray(p)
     return _Marker(p, fr.identity(F), np.zeros(F, bool), name)
 
 
@@ -253,10 +255,14 @@ def _run_vector(script, trial, plan, keep=True, previous=None):
     reports = []
     prev_steps = {s.index: s for s in previous.trace} if previous is not None else {}
 
+    real = {}
+
     def get(name):
         m = state.get(name)
         if m is None:
-            m = _real(trial, name, F)
+            m = real.get(name)
+            if m is None:
+                m = real[name] = _real(trial, name, F)
         return m
 
     for i, c, nums, policy, tol in plan:

@@ -32,6 +32,11 @@ POLICIES = ("flag", "hold", "fallback", "error")
 DEFAULT_TOL = 1e-3
 
 
+def _dot(a, b):
+    """Row-wise dot product of (F, 3) arrays, written out (fast on column-major arrays)."""
+    return a[:, 0] * b[:, 0] + a[:, 1] * b[:, 1] + a[:, 2] * b[:, 2]
+
+
 def singular_measure(p1: np.ndarray, p2: np.ndarray, p3: np.ndarray) -> np.ndarray:
     """Sine of the angle between p2 - p1 and p3 - p1 in every frame.
 
@@ -80,19 +85,19 @@ def orient_basis(p1, p2, p3, tol: float = DEFAULT_TOL, hold=None):
     """
     u = p2 - p1
     w = p3 - p1
-    nu2 = np.einsum("fi,fi->f", u, u)
-    nw2 = np.einsum("fi,fi->f", w, w)
+    nu2 = _dot(u, u)
+    nw2 = _dot(w, w)
     with np.errstate(invalid="ignore", divide="ignore"):
         nu = np.sqrt(nu2)
         e1 = u / nu[:, None]
-        v = w - np.einsum("fi,fi->f", w, e1)[:, None] * e1
-        nv = np.sqrt(np.einsum("fi,fi->f", v, v))
-        sine = nv / np.sqrt(nw2)
+        v = w - _dot(w, e1)[:, None] * e1
+        nv = np.sqrt(_dot(v, v))
         e2 = v / nv[:, None]
-    scale = np.sqrt(np.maximum(nu2, nw2))
-    tiny = 1e-12 * np.where(np.isfinite(scale), scale, 0.0)
-    no_e1 = nu <= tiny
-    singular = no_e1 | (np.sqrt(nw2) <= tiny) | (sine < tol)
+        # sine of the angle at p1 below tol, or a point on top of p1 (relative to the other's length)
+        singular = nv < tol * np.sqrt(nw2)
+        degenerate = np.minimum(nu2, nw2) <= 1e-24 * np.maximum(nu2, nw2)
+    no_e1 = degenerate & (nu2 <= nw2)
+    singular |= degenerate
     if not singular.any():
         return e1, e2, singular
     e1 = e1.copy()
