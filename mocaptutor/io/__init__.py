@@ -1,0 +1,60 @@
+"""Reading trials and writing results: C3D, BVH and CSV.
+
+=================  ==============================================================
+:func:`read_c3d`    C3D file -> :class:`~mocaptutor.trial.Trial`
+:func:`write_trial` Trial -> C3D file
+:func:`write_c3d`   processing result -> C3D (input + virtual markers, axes, angles)
+:func:`write_bvh`   processing result -> BVH (skeleton from the script's ``joint`` lines)
+:func:`write_csv`   processing result -> CSV (one row per frame)
+:func:`write_result` picks one of the three from the file's extension
+=================  ==============================================================
+
+Every writer is atomic and refuses to overwrite its input (:mod:`.safe`).
+"""
+from __future__ import annotations
+
+import os
+
+from ..errors import DataError
+from .bvh import write_bvh
+from .c3d import check_c3d, read_c3d, write_c3d, write_trial
+from .csv import write_csv
+
+#: Output formats by file extension.
+WRITERS = {".c3d": write_c3d, ".bvh": write_bvh, ".csv": write_csv}
+
+
+def read_trial(path, units=None):
+    """Read a trial file (C3D) into a Trial; see :func:`read_c3d`."""
+    ext = os.path.splitext(os.fspath(path))[1].lower()
+    if ext != ".c3d":
+        raise DataError(f"{os.fspath(path)}: cannot read {ext or 'files without extension'}; use a .c3d file")
+    return read_c3d(path, units=units)
+
+
+def write_result(result, path, **options):
+    """Write a processing result in the format given by ``path``'s extension.
+
+    Parameters
+    ----------
+    result : Result
+    path : str or os.PathLike
+        Ends in ``.c3d``, ``.bvh`` or ``.csv``.
+    **options
+        Passed to the writer (e.g. ``order=`` and ``fill=`` for BVH).
+    """
+    ext = os.path.splitext(os.fspath(path))[1].lower()
+    try:
+        writer = WRITERS[ext]
+    except KeyError:
+        raise ValueError(
+            f"{os.fspath(path)}: unknown output format {ext or '(no extension)'!r}; "
+            f"use one of {', '.join(WRITERS)}"
+        ) from None
+    return writer(result, path, **options)
+
+
+__all__ = [
+    "check_c3d", "read_c3d", "read_trial", "write_bvh", "write_c3d", "write_csv",
+    "write_result", "write_trial", "WRITERS",
+]
