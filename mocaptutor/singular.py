@@ -34,7 +34,12 @@ DEFAULT_TOL = 1e-3
 
 def _dot(a, b):
     """Row-wise dot product of (F, 3) arrays, written out (fast on column-major arrays)."""
-    return a[:, 0] * b[:, 0] + a[:, 1] * b[:, 1] + a[:, 2] * b[:, 2]
+    r = a[:, 0] * b[:, 0]
+    t = a[:, 1] * b[:, 1]
+    r += t
+    np.multiply(a[:, 2], b[:, 2], out=t)
+    r += t
+    return r
 
 
 def singular_measure(p1: np.ndarray, p2: np.ndarray, p3: np.ndarray) -> np.ndarray:
@@ -83,18 +88,21 @@ def orient_basis(p1, p2, p3, tol: float = DEFAULT_TOL, hold=None):
     singular : array of bool, shape (F,)
         Every frame that was singular (resolved or not).
     """
-    u = p2 - p1
-    w = p3 - p1
-    nu2 = _dot(u, u)
-    nw2 = _dot(w, w)
+    # Gram-Schmidt, one coordinate at a time and in place (the arrays are large; temporaries cost)
+    e1 = p2 - p1
+    e2 = p3 - p1
+    nu2 = _dot(e1, e1)
+    nw2 = _dot(e2, e2)
     with np.errstate(invalid="ignore", divide="ignore"):
         nu = np.sqrt(nu2)
-        e1 = u / nu[:, None]
-        v = w - _dot(w, e1)[:, None] * e1
-        nv = np.sqrt(_dot(v, v))
-        e2 = v / nv[:, None]
+        e1 /= nu[:, None]  # e1 = unit(p2 - p1)
+        d = _dot(e2, e1)
+        for c in range(3):  # v = w - (w . e1) e1
+            e2[:, c] -= d * e1[:, c]
+        nv = np.sqrt(_dot(e2, e2))
         # sine of the angle at p1 below tol, or a point on top of p1 (relative to the other's length)
         singular = nv < tol * np.sqrt(nw2)
+        e2 /= nv[:, None]  # e2 = unit(v)
         degenerate = np.minimum(nu2, nw2) <= 1e-24 * np.maximum(nu2, nw2)
     no_e1 = degenerate & (nu2 <= nw2)
     singular |= degenerate
