@@ -7,6 +7,7 @@ from a :class:`mocaptutor.runner.Result`.
 """
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -201,3 +202,40 @@ class MotionData:
         if not size > 0:
             size = 1.0
         return (lo + hi) / 2, size, float(np.min(allp[:, 1]))
+
+    def _stack(self):
+        arrays = [a for a in (*self.real.values(), *self.positions.values())]
+        if not arrays:
+            return np.zeros((0, 0, 3))
+        return np.stack(arrays, axis=1)  # (F, N, 3)
+
+    def body_size(self) -> float:
+        """Typical size of the subject in one frame (median over frames of the largest
+        side of the frame's bounding box); sets the size of tripods and labels.
+
+        Returns
+        -------
+        float
+            1.0 when nothing is finite.
+        """
+        p = self._stack()
+        if p.size == 0:
+            return 1.0
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", RuntimeWarning)  # all-NaN frames
+            side = np.nanmax(np.nanmax(p, axis=1) - np.nanmin(p, axis=1), axis=1)
+        side = side[np.isfinite(side)]
+        size = float(np.median(side)) if side.size else 0.0
+        return size if size > 0 else self.extent()[1]
+
+    def frame_centre(self, frame) -> np.ndarray:
+        """Middle of the bounding box of frame ``frame``, shape (3,)."""
+        p = self._stack()
+        if p.size == 0:
+            return np.zeros(3)
+        q = p[int(frame)]
+        q = q[np.all(np.isfinite(q), axis=1)]
+        if not len(q):
+            return self.extent()[0]
+        return (q.min(axis=0) + q.max(axis=0)) / 2
+

@@ -154,8 +154,10 @@ class Explorer:
         self.status = widgets.HTML()
         self._update_readout()
 
-        left = widgets.VBox([self.scene.renderer, self.scrubber.widget])
-        right = widgets.VBox([self.stepper.view.widget])
+        left = widgets.VBox([self.scene.renderer, self.scrubber.widget],
+                            layout=widgets.Layout(flex="0 0 auto", width=f"{int(width) + 8}px"))
+        right = widgets.VBox([self.stepper.view.widget],
+                             layout=widgets.Layout(flex="1 1 auto", margin="0 0 0 8px"))
         rows = [widgets.HBox([left, right]), self.stepper.widget]
         if self.sliders.sliders:
             rows.append(self.sliders.widget)

@@ -158,9 +158,10 @@ class Scene:
         self.names = list(names) if names is not None else list(data.names)
         self.real_names = list(data.real)
         self.bone_pairs = list(data.bones)
-        self.centre, self.size, self.floor = data.extent()
-        self.tripod_size = float(tripod_size) if tripod_size else 0.12 * self.size
-        self.marker_size = float(marker_size) if marker_size else 0.025 * self.size
+        self.centre, self.travel, self.floor = data.extent()
+        self.size = data.body_size()
+        self.tripod_size = float(tripod_size) if tripod_size else 0.2 * self.size
+        self.marker_size = float(marker_size) if marker_size else 0.05 * self.size
         self.counters = {"frame_updates": 0, "data_updates": 0}
         self.timings = {"prepare": 0.0, "send": 0.0}
         self.frame = 0
@@ -225,23 +226,25 @@ class Scene:
             )
             self.label_sprites[name] = sprite
         # --- floor, camera, lights ------------------------------------------
-        grid_size = float(10 ** np.ceil(np.log10(2.5 * self.size)))
-        if grid_size > 4 * self.size:
+        span = max(self.travel, self.size)
+        grid_size = float(10 ** np.ceil(np.log10(1.5 * span)))
+        if grid_size > 3 * span:
             grid_size /= 2
         self.grid = p3.GridHelper(size=grid_size, divisions=20, colorCenterLine="#9a9a9a",
                                   colorGrid="#d0d0d0",
                                   position=(float(self.centre[0]), self.floor,
                                             float(self.centre[2])))
-        self.axes = p3.AxesHelper(size=0.25 * self.size,
+        # the lab's axes, in a corner of the floor
+        self.axes = p3.AxesHelper(size=0.15 * self.size,
                                   position=(float(self.centre[0] - 0.6 * self.size),
-                                            self.floor, float(self.centre[2] - 0.6 * self.size)))
+                                            self.floor, float(self.centre[2] + 0.6 * self.size)))
         c = self.centre
-        d = 2.2 * self.size
+        d = 0.6 * self.travel + 1.9 * self.size
         # front-right of the performer, who faces -Z
-        cam_pos = (float(c[0] + 0.55 * d), float(c[1] + 0.3 * d), float(c[2] - 0.8 * d))
+        cam_pos = (float(c[0] + 0.55 * d), float(c[1] + 0.2 * d), float(c[2] - 0.8 * d))
         self.camera = p3.PerspectiveCamera(position=cam_pos, up=(0, 1, 0), fov=40,
                                            aspect=width / height, near=self.size / 100,
-                                           far=self.size * 100,
+                                           far=(self.travel + self.size) * 100,
                                            children=[p3.DirectionalLight(intensity=0.6,
                                                                          position=(1, 1, 1))])
         self.controls = p3.OrbitControls(controlling=self.camera,
@@ -317,8 +320,10 @@ class Scene:
             self._tripod_pos.array = np.ascontiguousarray(self._tripods_all[i])
             self._bone_pos.array = np.ascontiguousarray(self._bones_all[i])
             self._marker_pos.array = np.ascontiguousarray(self._real_all[i])
-            lift = np.array([0.0, 0.05 * self.size, 0.0])
+            above = np.array([0.0, 0.05 * self.size, 0.0])
+            below = np.array([0.0, -0.04 * self.size, 0.0])
             for name, sprite in self.label_sprites.items():
+                lift = above if name in self.names else below
                 p = self._label_src[name][i]
                 ok = bool(np.all(np.isfinite(p)))
                 if ok:

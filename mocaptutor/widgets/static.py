@@ -12,7 +12,43 @@ import numpy as np
 from .data import MotionData
 from .scene import AXIS_COLOURS
 
-__all__ = ["plot_frame", "plot_frames", "as_data"]
+__all__ = ["plot_frame", "plot_frames", "as_data", "StaticFigure"]
+
+
+def _figure_class():
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    class StaticFigure(Figure):
+        """A matplotlib Figure that shows itself as a PNG in a notebook.
+
+        It does not need ``pyplot`` (so it is never shown twice, and no global
+        figure is left open); saved notebooks keep the PNG.
+        """
+
+        def __init__(self, *args, **kwargs):
+            super().__init__(*args, **kwargs)
+            FigureCanvasAgg(self)
+
+        def _repr_png_(self):
+            import io
+
+            buf = io.BytesIO()
+            self.savefig(buf, format="png", dpi=self.dpi, bbox_inches="tight")
+            return buf.getvalue()
+
+    return StaticFigure
+
+
+_StaticFigure = None
+
+
+def StaticFigure(*args, **kwargs):
+    """Make a :class:`matplotlib.figure.Figure` that displays itself as PNG."""
+    global _StaticFigure
+    if _StaticFigure is None:
+        _StaticFigure = _figure_class()
+    return _StaticFigure(*args, **kwargs)
 
 
 def as_data(obj) -> MotionData:
@@ -54,17 +90,17 @@ def plot_frame(data, frame=0, ax=None, tripod_size=None, labels=True, title=None
     -------
     matplotlib.figure.Figure
     """
-    from matplotlib.figure import Figure
-
     d = as_data(data)
-    centre, size, floor = d.extent()
+    _, _, floor = d.extent()
+    size = d.body_size()
     s = float(tripod_size) if tripod_size else 0.12 * size
     if ax is None:
-        fig = Figure(figsize=figsize)
+        fig = StaticFigure(figsize=figsize)
         ax = fig.add_subplot(projection="3d")
     else:
         fig = ax.figure
     i = int(np.clip(frame, 0, max(d.n_frames - 1, 0)))
+    centre = d.frame_centre(i) if d.n_frames else np.zeros(3)
 
     if d.real:
         pts = _lab_to_mpl(np.stack([a[i] for a in d.real.values()]))
@@ -87,7 +123,7 @@ def plot_frame(data, frame=0, ax=None, tripod_size=None, labels=True, title=None
             q = _lab_to_mpl(p)
             ax.text(q[0], q[1], q[2] + 0.03 * size, name, fontsize=7, color="#1f3f8f")
     # floor grid in the X-Z plane at the lowest marker
-    half = 0.75 * size
+    half = 0.6 * size
     g = np.linspace(-half, half, 7)
     for v in g:
         for seg in (np.array([[centre[0] + v, floor, centre[2] - half],
@@ -129,12 +165,10 @@ def plot_frames(data, frames, ncols=None, size=3.2, **kwargs):
     -------
     matplotlib.figure.Figure
     """
-    from matplotlib.figure import Figure
-
     frames = list(frames)
     ncols = ncols or min(len(frames), 4) or 1
     nrows = int(np.ceil(len(frames) / ncols))
-    fig = Figure(figsize=(size * ncols, size * nrows))
+    fig = StaticFigure(figsize=(size * ncols, size * nrows))
     d = as_data(data)
     for n, f in enumerate(frames):
         ax = fig.add_subplot(nrows, ncols, n + 1, projection="3d")

@@ -1,0 +1,208 @@
+"""Fixtures that start JupyterLab and drive it with headless Chromium.
+
+- ``lab_server``: JupyterLab on a free loopback port, no token, in temporary
+  HOME / Jupyter directories, with mocaptutor's settings override
+  (``jupyter-config/``) applied and the repository on the kernel's path.
+- ``chromium``: Debian's ``chromium`` launched through Playwright with the flags
+  that give software WebGL (SwiftShader).
+- ``lab_page``: a fresh page; ``open_notebook`` opens a notebook with ``?reset``.
+
+Screenshots go to ``artifacts/browser/`` at the repository root.
+Every browser test is marked ``browser`` and skipped when Chromium or
+Playwright is missing.
+"""
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import socket
+import subprocess
+import sys
+import time
+import urllib.request
+from pathlib import Path
+
+import pytest
+
+HERE = Path(__file__).resolve().parent
+REPO = HERE.parents[1]
+ARTIFACTS = REPO / "artifacts" / "browser"
+
+CHROMIUM_FLAGS = [
+    "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+    "--disable-background-networking", "--disable-component-update", "--disable-sync",
+    "--enable-unsafe-swiftshader", "--use-angle=swiftshader",
+]
+
+#: Files copied next to the test notebooks in the server's root directory.
+NOTEBOOK_FILES = ["explorer_demo.ipynb", "handmade.py"]
+
+
+def pytest_collection_modifyitems(config, items):
+    for item in items:
+        if HERE in Path(str(item.fspath)).resolve().parents:
+            item.add_marker(pytest.mark.browser)
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def _get(url, timeout=5.0):
+    with urllib.request.urlopen(url, timeout=timeout) as r:  # noqa: S310 - loopback only
+        return r.status, r.read()
+
+
+@pytest.fixture(scope="session")
+def artifacts() -> Path:
+    ARTIFACTS.mkdir(parents=True, exist_ok=True)
+    return ARTIFACTS
+
+
+@pytest.fixture(scope="session")
+def lab_server(tmp_path_factory):
+    """A running JupyterLab; yields ``{"url", "root", "log", "env"}``."""
+    pytest.importorskip("jupyterlab")
+    base = tmp_path_factory.mktemp("lab")
+    home, cfg, data, runtime, root = (base / n for n in ("home", "config", "data", "runtime",
+                                                          "notebooks"))
+    for d in (home, cfg, data, runtime, root):
+        d.mkdir()
+    # the settings override, as `pip install mocaptutor` puts it under <prefix>/etc/jupyter
+    shutil.copytree(REPO / "jupyter-config" / "labconfig", cfg / "labconfig")
+    for name in NOTEBOOK_FILES:
+        shutil.copy(HERE / name, root / name)
+    port = _free_port()
+    env = dict(os.environ)
+    env.update(
+        HOME=str(home), JUPYTER_CONFIG_DIR=str(cfg), JUPYTER_DATA_DIR=str(data),
+        JUPYTER_RUNTIME_DIR=str(runtime), JUPYTERLAB_SETTINGS_DIR=str(home / "lab-user-settings"),
+        JUPYTERLAB_WORKSPACES_DIR=str(home / "lab-workspaces"),
+        PYTHONPATH=os.pathsep.join([str(REPO), env.get("PYTHONPATH", "")]).rstrip(os.pathsep),
+        MPLBACKEND="Agg", PYDEVD_DISABLE_FILE_VALIDATION="1",
+    )
+    env.pop("JUPYTER_PATH", None)
+    log = open(base / "jupyterlab.log", "w")
+    cmd = [
+        sys.executable, "-m", "jupyter", "lab", "--no-browser",
+        "--ServerApp.ip=127.0.0.1", f"--ServerApp.port={port}", "--ServerApp.port_retries=0",
+        "--IdentityProvider.token=", "--ServerApp.password=",
+        "--ServerApp.disable_check_xsrf=True", f"--ServerApp.root_dir={root}",
+        "--LabApp.expose_app_in_browser=True", "--LabApp.news_url=",
+        "--LabApp.extension_manager=readonly", "--ServerApp.open_browser=False",
+    ]
+    if hasattr(os, "geteuid") and os.geteuid() == 0:
+        cmd.append("--allow-root")
+    proc = subprocess.Popen(cmd, env=env, stdout=log, stderr=subprocess.STDOUT, cwd=root)
+    url = f"http://127.0.0.1:{port}"
+    deadline = time.monotonic() + 60
+    try:
+        while True:
+            if proc.poll() is not None:
+                log.flush()
+                pytest.fail("JupyterLab exited:\n" + (base / "jupyterlab.log").read_text()[-3000:])
+            try:
+                if _get(url + "/api/status")[0] == 200:
+                    break
+            except OSError:
+                pass
+            if time.monotonic() > deadline:
+                pytest.fail("JupyterLab did not answer within 60 s:\n"
+                            + (base / "jupyterlab.log").read_text()[-3000:])
+            time.sleep(0.3)
+        yield {"url": url, "root": root, "log": base / "jupyterlab.log", "env": env}
+    finally:
+        proc.terminate()
+        try:
+            proc.wait(timeout=15)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            proc.wait(timeout=5)
+        log.close()
+        shutil.copy(base / "jupyterlab.log", ARTIFACTS / "jupyterlab.log") \
+            if ARTIFACTS.exists() else None
+
+
+@pytest.fixture(scope="session")
+def chromium():
+    """Headless Chromium (Debian's package) through Playwright."""
+    sync_api = pytest.importorskip("playwright.sync_api")
+    exe = shutil.which("chromium") or shutil.which("chromium-browser")
+    if exe is None:
+        pytest.skip("the chromium package is not installed (apt-get install -y chromium)")
+    with sync_api.sync_playwright() as pw:
+        browser = pw.chromium.launch(executable_path=exe, headless=True, args=CHROMIUM_FLAGS,
+                                     timeout=60_000)
+        try:
+            yield browser
+        finally:
+            browser.close()
+
+
+@pytest.fixture
+def lab_page(chromium, lab_server, artifacts, request):
+    """A new browser page (1400x1000); console errors are kept in ``page.console_errors``."""
+    context = chromium.new_context(viewport={"width": 1400, "height": 1000})
+    page = context.new_page()
+    page.set_default_timeout(30_000)
+    page.console_errors = []
+    page.on("console", lambda m: page.console_errors.append(m.text) if m.type == "error" else None)
+    page.on("pageerror", lambda e: page.console_errors.append(str(e)))
+    try:
+        yield page
+    finally:
+        try:
+            page.screenshot(path=str(artifacts / f"{request.node.name}-final.png"))
+        except Exception:  # the page may already be gone
+            pass
+        (artifacts / f"{request.node.name}-console.txt").write_text(
+            "\n".join(page.console_errors))
+        context.close()
+
+
+def open_notebook(page, server, name, timeout=60_000):
+    """Open ``name`` in JupyterLab and wait until its kernel is idle."""
+    page.goto(f"{server['url']}/lab/tree/{name}?reset", timeout=timeout)
+    page.wait_for_selector(".jp-Notebook .jp-Cell", timeout=timeout)
+    page.wait_for_function("() => window.jupyterapp !== undefined", timeout=timeout)
+    wait_kernel_idle(page, timeout)
+
+
+def wait_kernel_idle(page, timeout=60_000):
+    """Wait until the current notebook's kernel exists and is idle."""
+    page.wait_for_function(
+        """() => {
+            const w = window.jupyterapp.shell.currentWidget;
+            const k = w && w.sessionContext && w.sessionContext.session
+                      && w.sessionContext.session.kernel;
+            return !!k && k.status === 'idle';
+        }""",
+        timeout=timeout,
+    )
+
+
+def run_all(page, timeout=120_000):
+    """Run every cell (the Run > Run All Cells command) and wait for the kernel to finish."""
+    page.evaluate("() => window.jupyterapp.commands.execute('notebook:run-all-cells')")
+    # all execution counts filled and the kernel idle again
+    page.wait_for_function(
+        """() => {
+            const w = window.jupyterapp.shell.currentWidget;
+            if (!w || !w.content) return false;
+            const cells = w.content.widgets.filter(c => c.model.type === 'code');
+            const k = w.sessionContext.session && w.sessionContext.session.kernel;
+            return cells.length > 0 && cells.every(c => c.model.executionCount !== null)
+                   && !!k && k.status === 'idle';
+        }""",
+        timeout=timeout,
+    )
+
+
+def read_json(server, path):
+    """GET a JSON document from the server (e.g. ``/lab/api/settings/...``)."""
+    status, body = _get(server["url"] + path)
+    assert status == 200
+    return json.loads(body)
