@@ -1,4 +1,6 @@
 """Ground truth and the C3D round trip."""
+from pathlib import Path
+
 import numpy as np
 import pytest
 from hypothesis import given, settings
@@ -41,7 +43,7 @@ def test_units():
 def test_params_of_the_scripts_are_the_true_ones():
     truth = true_params(Body.default())
     for name in ("full_body", "chapter_leg"):
-        s = mt.load_script(f"data/scripts/{name}.mcs")
+        s = mt.load_script(Path(__file__).resolve().parents[1] / "data" / "scripts" / f"{name}.mcs")
         for k, v in s.params.items():
             assert truth[k] == pytest.approx(v), (name, k)
 

@@ -1,5 +1,6 @@
 """Acceptance: the shipped scripts against the synthetic performer's truth."""
 import re
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -11,13 +12,14 @@ from mocaptutor.synth import Body, perform
 from mocaptutor.synth.report import FLEXION_JOINTS, angle_errors, policy_scripts, straight_leg_policies
 from mocaptutor.synth.scripts import cluster_script
 
-CLUSTER = mt.load_script("data/scripts/cluster_exact.mcs")
-FULL = mt.load_script("data/scripts/full_body.mcs")
-CHAPTER = mt.load_script("data/scripts/chapter_leg.mcs")
+SCRIPTS = Path(__file__).resolve().parents[1] / "data" / "scripts"
+CLUSTER = mt.load_script(SCRIPTS / "cluster_exact.mcs")
+FULL = mt.load_script(SCRIPTS / "full_body.mcs")
+CHAPTER = mt.load_script(SCRIPTS / "chapter_leg.mcs")
 
 
 def test_cluster_script_file_is_generated_from_the_body():
-    with open("data/scripts/cluster_exact.mcs") as fh:
+    with open(SCRIPTS / "cluster_exact.mcs") as fh:
         assert fh.read() == cluster_script()
 
 
@@ -138,3 +140,38 @@ def test_policy_variants():
     v = policy_scripts("singular flag tol=0.01\norient a B y- C z+ fallback=D\n")
     assert "fallback" not in v["flag"] and "policy=hold" in v["hold"] and "tol=0.03" in v["hold"]
     assert re.search("fallback=D", v["fallback"])
+
+
+CHAPTER_COMMANDS = """\
+position root RHIP LHIP .5
+orient root RHIP x+ LBAK z+,
+rotate root x+ 45.
+position rhips root RHIP 0
+move rhips 6 0 0
+position rknee RKNE RANK 0
+orient rknee RANK Y- RHIP Z+
+move rknee -2 0 0
+position rankle RANK RKNE 0
+orient rankle RKNE Y+ RHIP Z+
+move rankle -2 0 0.
+orient rhips rknee Y- rankle Z+
+position rknee rhips rknee 0
+move rknee 0 -15 0,
+orient rknee rankle Y- rhips Z-
+position rankle rknee rankle 0
+move rankle 0 -14 0.""".splitlines()
+
+
+def test_chapter_leg_keeps_the_chapters_commands_verbatim_and_in_order():
+    with open(SCRIPTS / "chapter_leg.mcs") as fh:
+        lines = [ln for ln in fh.read().splitlines() if ln.strip() and not ln.lstrip().startswith("#")]
+    assert [ln for ln in lines if ln in CHAPTER_COMMANDS] == CHAPTER_COMMANDS
+    assert list(CHAPTER.passes) == ["1", "2"]
+    assert CHAPTER.units == "in"
+    warnings = mt.lint(CHAPTER)
+    assert all(w.severity == "warning" for w in warnings)
+
+
+def test_full_body_lints_clean():
+    assert [w for w in mt.lint(FULL)] == []
+    assert {j.name for j in FULL.joints} == set(Body.default().names)
