@@ -4,10 +4,17 @@ The public API::
 
     import mocaptutor as mt
     script = mt.load_script("data/scripts/chapter_leg.mcs")
-    trial = mt.read_c3d("walk.c3d")
+    trial = mt.read_c3d("walk.c3d")            # or mt.synth.perform("walk").trial
     result = mt.run(script, trial)
     result.angles("rknee")
+
+The sub-packages ``synth`` (a synthetic performer with ground truth), ``io``
+(C3D, BVH, CSV), ``calibrate`` (section 13.5.6) and ``widgets`` (JupyterLab
+views) are imported the first time they are used, so ``import mocaptutor``
+stays quick.
 """
+import importlib
+
 from .errors import DataError, MocaptutorError, ScriptError, SingularError
 from .trial import Event, Trial
 from .script import lint, load_script, parse_script
@@ -15,7 +22,23 @@ from .runner import Result, SingularReport, Step, run
 
 __version__ = "0.1.0"
 
+_LAZY_MODULES = ("synth", "io", "calibrate", "widgets", "measure", "skeleton", "frames", "angles",
+                 "singular", "lessons")
+_LAZY_NAMES = {"read_c3d": "io", "write_c3d": "io", "write_bvh": "io", "write_csv": "io",
+               "write_trial": "io", "write_result": "io"}
+
+
+def __getattr__(name):
+    if name in _LAZY_MODULES:
+        return importlib.import_module(f".{name}", __name__)
+    if name in _LAZY_NAMES:
+        return getattr(importlib.import_module(f".{_LAZY_NAMES[name]}", __name__), name)
+    raise AttributeError(f"module 'mocaptutor' has no attribute {name!r}")
+
+
 __all__ = [
     "parse_script", "load_script", "lint", "run", "Result", "Step", "SingularReport",
-    "Trial", "Event", "ScriptError", "SingularError", "DataError", "MocaptutorError", "__version__",
+    "Trial", "Event", "ScriptError", "SingularError", "DataError", "MocaptutorError",
+    "read_c3d", "write_c3d", "write_bvh", "write_csv", "write_trial", "write_result",
+    "synth", "io", "calibrate", "widgets", "__version__",
 ]
