@@ -1,0 +1,93 @@
+"""The pythreejs scene: tripod and bone buffers, in-place updates."""
+import numpy as np
+import pytest
+
+pytest.importorskip("pythreejs")
+
+from mocaptutor.widgets import MotionData, Scene, widget_count
+from mocaptutor.widgets.scene import AXIS_COLOURS, bone_segments, tripod_segments
+
+
+def _data(F=5):
+    t = np.linspace(0, 1, F)
+    real = {"A": np.c_[t, np.full(F, 30.0), np.zeros(F)], "B": np.c_[t, np.full(F, 5.0), t]}
+    pos = {"root": np.c_[t, np.full(F, 30.0), np.zeros(F)],
+           "knee": np.c_[t, np.full(F, 15.0), np.zeros(F)]}
+    return MotionData(real=real, positions=pos, bones=[("knee", "root")])
+
+
+def test_tripod_segments_follow_columns_of_R():
+    p = np.array([[[1.0, 2.0, 3.0]]])                     # (F=1, M=1, 3)
+    c, s = np.cos(0.3), np.sin(0.3)
+    R = np.array([[[[c, -s, 0], [s, c, 0], [0, 0, 1]]]])  # columns = axes
+    seg = tripod_segments(p, R, 2.0)
+    assert seg.shape == (1, 6, 3) and seg.dtype == np.float32
+    for k in range(3):
+        np.testing.assert_allclose(seg[0, 2 * k], p[0, 0], rtol=1e-6)
+        np.testing.assert_allclose(seg[0, 2 * k + 1], p[0, 0] + 2.0 * R[0, 0][:, k], rtol=1e-6)
+
+
+def test_tripod_with_nan_orientation_collapses_onto_its_origin():
+    p = np.zeros((2, 1, 3))
+    R = np.broadcast_to(np.eye(3), (2, 1, 3, 3)).copy()
+    R[1] = np.nan
+    seg = tripod_segments(p, R, 1.0)
+    assert np.all(np.isfinite(seg))
+    np.testing.assert_array_equal(seg[1], 0.0)
+    p[1] = np.nan
+    seg = tripod_segments(p, R, 1.0, park=(5, 5, 5))
+    np.testing.assert_array_equal(seg[1], 5.0)
+
+
+def test_bone_segments_shape_and_nan():
+    a = np.zeros((3, 2, 3))
+    b = np.ones((3, 2, 3))
+    b[2, 1] = np.nan
+    seg = bone_segments(a, b, park=(7, 7, 7))
+    assert seg.shape == (3, 4, 3)
+    np.testing.assert_array_equal(seg[0, 1], 1.0)
+    np.testing.assert_array_equal(seg[2, 2:], 7.0)
+
+
+def test_scene_buffers_and_colours():
+    sc = Scene(_data(), labels="all")
+    buf = sc.buffers()
+    assert buf["tripods"].shape == (12, 3)
+    assert buf["bones"].shape == (2, 3)
+    assert buf["markers"].shape == (2, 3)
+    colours = np.asarray(sc.tripods.geometry.attributes["color"].array)
+    np.testing.assert_allclose(colours[0], AXIS_COLOURS[0])
+    np.testing.assert_allclose(colours[3], AXIS_COLOURS[1])
+    np.testing.assert_allclose(colours[5], AXIS_COLOURS[2])
+    # bone from root (parent) to knee (child)
+    np.testing.assert_allclose(buf["bones"][0], [0, 30, 0])
+    np.testing.assert_allclose(buf["bones"][1], [0, 15, 0])
+    assert set(sc.label_sprites) == {"A", "B", "root", "knee"}
+
+
+def test_set_frame_and_update_reuse_the_same_widgets():
+    d = _data()
+    sc = Scene(d)
+    attr = sc._tripod_pos
+    n = widget_count()
+    sc.set_frame(4)
+    np.testing.assert_allclose(sc.buffers()["tripods"][0], [1, 30, 0])
+    moved = MotionData(real=d.real, positions={k: v + 1 for k, v in d.positions.items()},
+                       bones=d.bones)
+    sc.update(moved)
+    np.testing.assert_allclose(sc.buffers()["tripods"][0], [2, 31, 1])
+    assert sc._tripod_pos is attr
+    assert widget_count() == n
+    assert sc.counters == {"frame_updates": 1, "data_updates": 2}
+
+
+def test_missing_marker_is_collapsed_not_dropped():
+    d = _data()
+    sc = Scene(d)
+    only_root = MotionData(real=d.real, positions={"root": d.positions["root"]})
+    sc.update(only_root, highlight="root")
+    buf = sc.buffers()["tripods"]
+    assert buf.shape == (12, 3)                      # same buffer size
+    np.testing.assert_array_equal(buf[6:], np.tile(buf[6], (6, 1)))  # knee: one point
+    assert sc.highlight_mesh.visible
+    assert not sc.label_sprites["knee"].visible
