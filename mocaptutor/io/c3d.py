@@ -741,7 +741,7 @@ def angle_sources(result):
         name = getattr(decl, "name", None) or (decl[0] if isinstance(decl, (tuple, list)) else str(decl))
         if any(name == o[0] for o in out):
             continue
-        parent = getattr(decl, "parent", None)
+        parent = getattr(decl, "proximal", None) or getattr(decl, "parent", None)
         seq = getattr(decl, "sequence", None) or getattr(decl, "seq", "")
         out.append((name, parent, seq))
     return out

@@ -1,0 +1,408 @@
+"""The ``mocaptutor`` command.
+
+Sub-commands: ``run`` (a script over trials, to C3D, BVH or CSV), ``check``
+(lint a script), ``info`` (what a trial holds) and ``synth`` (a synthetic
+trial). Each sub-command is one function decorated with :func:`subcommand`
+that adds its arguments and returns the function that carries it out; adding
+one means writing one such function.
+
+Exit status: 0 ok, 1 ``check`` found something, 2 usage or script error,
+3 data error (unreadable trial, output refused...), 4 internal error (a bug:
+rerun with ``--debug`` for the traceback). Errors are one line on stderr.
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import textwrap
+from pathlib import Path
+
+from .errors import DataError, MocaptutorError, ScriptError
+
+OK, FINDINGS, USAGE, DATA, INTERNAL = 0, 1, 2, 3, 4
+
+EPILOG = textwrap.dedent(
+    """\
+    examples:
+      mocaptutor info data/real/btk_pig_lowerbody/PiG_Motion3_FF.c3d
+      mocaptutor check data/scripts/chapter_leg.mcs --trial data/synthetic/walk.c3d
+      mocaptutor run data/scripts/chapter_leg.mcs data/synthetic/walk.c3d -o walk.bvh
+      mocaptutor run data/scripts/chapter_leg.mcs data/synthetic/walk.c3d -o walk.c3d --param thigh=16
+      mocaptutor run data/scripts/chapter_leg.mcs data/synthetic/*.c3d -o out/ --format csv
+      mocaptutor synth walk -o walk.c3d --seconds 2 --noise-mm 1
+
+    exit status: 0 ok, 1 check found something, 2 usage or script error,
+    3 data error, 4 internal error (rerun with --debug)
+    """
+)
+
+_SUBCOMMANDS = []
+
+
+def subcommand(func):
+    """Register ``func(subparsers) -> handler``; ``handler(args) -> exit status``."""
+    _SUBCOMMANDS.append(func)
+    return func
+
+
+class UsageError(MocaptutorError):
+    """Wrong use of the command line (exit status 2)."""
+
+
+def _say(args, msg):
+    if not getattr(args, "quiet", False):
+        print(msg, file=sys.stderr)
+
+
+# --------------------------------------------------------------------------- run
+
+
+def _param(text: str):
+    name, sep, value = text.partition("=")
+    if not sep or not name.strip():
+        raise argparse.ArgumentTypeError(f"expected NAME=VALUE, got {text!r}")
+    try:
+        return name.strip(), float(value)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"value of {name.strip()} must be a number, got {value!r}") from None
+
+
+@subcommand
+def add_run(sub):
+    p = sub.add_parser(
+        "run",
+        help="run a script over one or more trials and write the result",
+        description="Run a script over trials. The output's extension picks the format "
+        "(.c3d: the trial plus virtual markers, axes and angles; .bvh: skeleton and motion; "
+        ".csv: one row per frame). With several trials, or when OUT is a directory, each "
+        "result goes to OUT/<trial>-<script>.<format>.",
+        epilog="examples:\n"
+        "  mocaptutor run leg.mcs walk.c3d -o walk.bvh --order ZXY --up y\n"
+        "  mocaptutor run leg.mcs a.c3d b.c3d -o results/ --format c3d --param thigh=16\n",
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    p.add_argument("script", help="script file (.mcs)")
+    p.add_argument("trials", nargs="+", metavar="TRIAL", help="C3D trial(s)")
+    p.add_argument("-o", "--output", required=True, metavar="OUT", help="output file, or a directory for several trials")
+    p.add_argument("--format", choices=("c3d", "bvh", "csv"), default=None,
+                   help="format of the files written into a directory (default c3d)")
+    p.add_argument("--param", action="append", type=_param, default=[], metavar="NAME=VALUE",
+                   help="set a script parameter (repeatable)")
+    p.add_argument("--singular", choices=("flag", "hold", "error"), default=None,
+                   help="policy for singular orient frames, overriding the script's")
+    p.add_argument("--tol", type=float, default=None, help="singular tolerance (sine), overriding the script's")
+    p.add_argument("--order", default="ZXY", help="BVH rotation channel order (default ZXY)")
+    p.add_argument("--up", choices=("y", "z"), default="y", help="the lab's up axis, for BVH (default y)")
+    p.add_argument("--scale", type=float, default=1.0, help="BVH length scale (default 1)")
+    p.add_argument("--fill", choices=("hold", "interpolate", "report"), default="hold",
+                   help="BVH frames with an undefined pose: hold the last good one, interpolate, "
+                   "or report them as an error (default hold)")
+    p.add_argument("--axis-length", type=float, default=None,
+                   help="length of the C3D axis-tip points in the script's units (default 100 mm)")
+    return cmd_run
+
+
+def _outputs(args, n_trials):
+    out = Path(args.output)
+    as_dir = n_trials > 1 or out.is_dir() or args.output.endswith(os.sep)
+    if not as_dir:
+        ext = out.suffix.lower()
+        if ext not in (".c3d", ".bvh", ".csv"):
+            raise UsageError(f"{args.output}: the output must end in .c3d, .bvh or .csv (or be a directory)")
+        if args.format and ext != "." + args.format:
+            raise UsageError(f"{args.output}: --format {args.format} does not match the extension {ext}")
+        return [out], False
+    if out.exists() and not out.is_dir():
+        raise UsageError(f"{args.output}: several trials need a directory as output")
+    fmt = args.format or "c3d"
+    stem = Path(args.script).stem
+    names = [out / f"{Path(t).stem}-{stem}.{fmt}" for t in args.trials]
+    dup = {n.name for n in names if names.count(n) > 1}
+    if dup:
+        raise UsageError(f"two trials would write the same output: {', '.join(sorted(dup))}")
+    return names, True
+
+
+def _write(result, path, args):
+    from .io import write_bvh, write_c3d, write_csv
+
+    ext = Path(path).suffix.lower()
+    inputs = [args.script] + list(args.trials)
+    if ext == ".bvh":
+        try:
+            write_bvh(result, path, order=args.order, scale=args.scale, up=args.up, fill=args.fill, inputs=inputs)
+        except ValueError as exc:
+            raise UsageError(str(exc)) from None
+    elif ext == ".csv":
+        write_csv(result, path, inputs=inputs)
+    else:
+        write_c3d(result, path, axis_length=args.axis_length, inputs=inputs)
+
+
+def cmd_run(args) -> int:
+    import mocaptutor as mt
+    from .io import read_c3d
+
+    script = _load_script(args.script)
+    params = dict(args.param)
+    unknown = [k for k in params if k not in script.params]
+    if unknown:
+        known = ", ".join(script.params) or "none"
+        raise UsageError(f"{args.script}: no parameter {', '.join(unknown)} (the script has: {known})")
+    outs, as_dir = _outputs(args, len(args.trials))
+    if as_dir:
+        try:
+            Path(args.output).mkdir(parents=True, exist_ok=True)
+        except OSError as exc:
+            raise DataError(f"{args.output}: cannot make the directory: {exc.strerror or exc}") from None
+    pairs = list(zip(args.trials, outs))
+    worst = OK
+    bar = None
+    if len(pairs) > 1 and not args.quiet:
+        from tqdm import tqdm
+
+        bar = tqdm(total=len(pairs), unit="trial", file=sys.stderr)
+    try:
+        for trial_path, out in pairs:
+            try:
+                trial = read_c3d(trial_path)
+                result = mt.run(script, trial, params=params, singular=args.singular, tol=args.tol)
+                for rep in result.reports:
+                    _say(args, f"{args.script}: {rep}")
+                _write(result, out, args)
+                if not args.quiet and bar is None:
+                    print(f"{out}", file=sys.stderr)
+            except DataError as exc:
+                if len(pairs) == 1:
+                    raise
+                _error(str(exc))
+                worst = max(worst, DATA)
+            finally:
+                if bar is not None:
+                    bar.update(1)
+    finally:
+        if bar is not None:
+            bar.close()
+    return worst
+
+
+def _load_script(path):
+    import mocaptutor as mt
+
+    if not os.path.isfile(path):
+        raise UsageError(f"{path}: no such script file")
+    return mt.load_script(path)
+
+
+# --------------------------------------------------------------------------- check
+
+
+@subcommand
+def add_check(sub):
+    p = sub.add_parser(
+        "check",
+        help="lint a script: syntax, markers missing from a trial, unused parameters, book punctuation",
+        description="Print one 'file:line:col: severity: message' line per finding. "
+        "Exit status 1 when there is any finding, 0 when there is none.",
+        epilog="example:\n  mocaptutor check data/scripts/chapter_leg.mcs --trial data/synthetic/walk.c3d\n",
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    p.add_argument("script", help="script file (.mcs)")
+    p.add_argument("--trial", default=None, help="C3D trial whose markers the script must find")
+    return cmd_check
+
+
+def cmd_check(args) -> int:
+    import mocaptutor as mt
+    from .io import read_c3d
+
+    if not os.path.isfile(args.script):
+        raise UsageError(f"{args.script}: no such script file")
+    try:
+        text = Path(args.script).read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise UsageError(f"{args.script}: cannot read: {exc}") from None
+    trial = read_c3d(args.trial) if args.trial else None
+    findings = mt.lint(text, trial=trial, source=args.script)
+    for f in findings:
+        print(f"{args.script}:{f.line}:{f.column}: {f.severity}: {f.message}")
+    return FINDINGS if findings else OK
+
+
+# --------------------------------------------------------------------------- info
+
+
+@subcommand
+def add_info(sub):
+    p = sub.add_parser(
+        "info",
+        help="what a trial holds: labels, frames, rate, units, gaps, subject parameters",
+        epilog="example:\n  mocaptutor info data/real/cmu_39/39_01.c3d\n",
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    p.add_argument("trial", help="C3D file")
+    return cmd_info
+
+
+def trial_info(trial) -> str:
+    """A plain-text description of a trial (what ``mocaptutor info`` prints)."""
+    F = trial.n_frames
+    last = trial.first_frame + F - 1
+    lines = [
+        f"file:        {trial.source}",
+        f"frames:      {F} (C3D frames {trial.first_frame}-{last}), {F / trial.rate:.3f} s",
+        f"rate:        {trial.rate:g} Hz",
+        f"units:       {trial.units}",
+    ]
+    if trial.prefix:
+        lines.append(f"prefix:      {trial.prefix} (stripped from the labels)")
+    gaps = trial.gaps()
+    with_gaps = sum(1 for v in gaps.values() if v)
+    lines.append(f"markers:     {len(trial.markers)} ({with_gaps} with gaps)")
+    width = max((len(k) for k in gaps), default=4)
+    for name, n in gaps.items():
+        lines.append(f"  {name:<{width}}  gaps {n:5d} frames" + ("" if n == 0 else f" ({100 * n / max(F, 1):.0f}%)"))
+    if trial.outputs:
+        lines.append(f"outputs:     {len(trial.outputs)} (model outputs, not positions)")
+        lines.append(textwrap.fill(" ".join(trial.outputs), width=88, initial_indent="  ", subsequent_indent="  "))
+    if trial.subject:
+        lines.append(f"subject:     {len(trial.subject)} parameters")
+        for k, v in trial.subject.items():
+            lines.append(f"  {k} = {v:g}")
+    if trial.events:
+        lines.append(f"events:      {len(trial.events)}")
+        for e in trial.events:
+            ctx = f"{e.context} " if e.context else ""
+            frame = int(round(e.time * trial.rate)) + 1
+            lines.append(f"  {e.time:9.3f} s  frame {frame:6d}  {ctx}{e.label}")
+    return "\n".join(lines)
+
+
+def cmd_info(args) -> int:
+    from .io import read_c3d
+
+    print(trial_info(read_c3d(args.trial)))
+    return OK
+
+
+# --------------------------------------------------------------------------- synth
+
+
+@subcommand
+def add_synth(sub):
+    p = sub.add_parser(
+        "synth",
+        help="make a synthetic trial (with ground truth) and save it as C3D",
+        epilog="example:\n  mocaptutor synth walk -o walk.c3d --seconds 2 --rate 100 --noise-mm 1 --seed 3\n",
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    p.add_argument("motion", help="motion name (walk, squat, straight_leg, ...)")
+    p.add_argument("-o", "--output", required=True, help="C3D file to write")
+    p.add_argument("--seconds", type=float, default=None)
+    p.add_argument("--rate", type=float, default=120.0, help="frames per second (default 120)")
+    p.add_argument("--noise-mm", type=float, default=0.0, help="Gaussian noise, mm (default 0)")
+    p.add_argument("--markers", choices=("full", "cluster", "both"), default="full")
+    p.add_argument("--seed", type=int, default=0)
+    return cmd_synth
+
+
+def cmd_synth(args) -> int:
+    try:
+        from .synth.motions import MOTIONS
+        from .synth.perform import perform, save
+    except ImportError:
+        raise DataError("the synthetic performer (mocaptutor.synth) is not available in this installation") from None
+    from .io.safe import atomic_output
+
+    if args.motion not in MOTIONS:
+        raise UsageError(f"unknown motion {args.motion!r}; choose one of {', '.join(sorted(MOTIONS))}")
+    if not args.output.lower().endswith(".c3d"):
+        raise UsageError(f"{args.output}: the output must be a .c3d file")
+    if not args.rate > 0:
+        raise UsageError(f"--rate must be positive, got {args.rate:g}")
+    perf = perform(args.motion, seconds=args.seconds, rate=args.rate, noise_mm=args.noise_mm,
+                                markers=args.markers, seed=args.seed)
+    with atomic_output(args.output, suffix=".c3d") as tmp:
+        save(perf, tmp)
+    _say(args, f"{args.output}: {perf}")
+    return OK
+
+
+# --------------------------------------------------------------------------- main
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser with every registered sub-command."""
+    from . import __version__
+
+    parser = argparse.ArgumentParser(
+        prog="mocaptutor",
+        description="The simple motion processor (Gleicher, section 13.5): scripts of building "
+        "blocks turn motion-capture markers into virtual markers with frames, then joint angles.",
+        epilog=EPILOG,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    parser.add_argument("--version", action="version", version=f"mocaptutor {__version__}")
+    parser.add_argument("--debug", action="store_true", help="show the traceback of an error")
+    parser.add_argument("-q", "--quiet", action="store_true", help="no progress bar or messages")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
+    for add in _SUBCOMMANDS:
+        before = set(sub.choices)
+        handler = add(sub)
+        (name,) = [n for n in sub.choices if n not in before]
+        sub.choices[name].set_defaults(handler=handler)
+        # -q/--debug also after the sub-command
+        sub.choices[name].add_argument("-q", "--quiet", action="store_true", default=argparse.SUPPRESS,
+                                       help="no progress bar or messages")
+        sub.choices[name].add_argument("--debug", action="store_true", default=argparse.SUPPRESS,
+                                       help="show the traceback of an error")
+    return parser
+
+
+def _error(msg: str) -> None:
+    print(f"mocaptutor: error: {msg}", file=sys.stderr)
+
+
+def main(argv=None) -> int:
+    """Entry point of the ``mocaptutor`` command; returns the exit status."""
+    parser = build_parser()
+    args = parser.parse_args(argv)  # exits with 2 on usage errors
+    try:
+        return int(args.handler(args) or OK)
+    except SystemExit:
+        raise
+    except BrokenPipeError:  # e.g. `mocaptutor info x.c3d | head`
+        try:
+            sys.stdout = open(os.devnull, "w")
+        except OSError:
+            pass
+        return OK
+    except KeyboardInterrupt:
+        _error("interrupted")
+        return 130
+    except UsageError as exc:
+        _error(str(exc))
+        code = USAGE
+    except ScriptError as exc:  # also SingularError
+        _error(str(exc))
+        code = USAGE
+    except DataError as exc:
+        _error(str(exc))
+        code = DATA
+    except OSError as exc:
+        where = f"{exc.filename}: " if getattr(exc, "filename", None) else ""
+        _error(f"{where}{exc.strerror or exc}")
+        code = DATA
+    except Exception as exc:  # a bug: say so in one line
+        _error(f"internal error: {type(exc).__name__}: {exc} (rerun with --debug for the traceback)")
+        code = INTERNAL
+    if args.debug:
+        import traceback
+
+        traceback.print_exc()
+    return code
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())
