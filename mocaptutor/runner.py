@@ -227,6 +227,8 @@ def run(script, trial: Trial, params: dict | None = None, engine: str = "vector"
             policy = c.policy or default_policy
             t = nums[0] if c.tol is not None else default_tol
             plan.append((i, c, nums, policy, t))
+        elif isinstance(c, Chord):  # undefined frames are flagged, or stop the run under "error"
+            plan.append((i, c, nums, "error" if default_policy == "error" else "flag", None))
         else:
             plan.append((i, c, nums, None, None))
     if engine == "vector":
@@ -358,23 +360,23 @@ def _unit(v):
     return v / n, n
 
 
-def _frame_orient(p1, p2, p3, a1, a2, tol):
-    """One frame of orient: (R or None when singular, singular?, e2 used)."""
+def _frame_orient(p1, p2, p3, tol):
+    """One frame of orient's Gram-Schmidt: (e2 or None, singular?, e1 or None)."""
     u = p2 - p1
     w = p3 - p1
     nu = np.sqrt(u @ u)
     nw = np.sqrt(w @ w)
     scale = max(nu, nw)
     if not (np.isfinite(nu) and np.isfinite(nw)):
-        return None, False, None, None  # a missing marker: NaN, not singular
+        return None, False, None  # a missing marker: NaN, not singular
     if nu <= 1e-12 * scale:
-        return None, True, None, None
+        return None, True, None  # the aim point is on top of the origin
     e1 = u / nu
     v = w - (w @ e1) * e1
     nv = np.sqrt(v @ v)
-    if nw <= 1e-12 * scale or nv / nw < tol:
-        return None, True, e1, None
-    return v / nv, False, e1, None
+    if nw <= 1e-12 * scale or nv < tol * nw:
+        return None, True, e1  # on one line (or the third point on top of the origin)
+    return v / nv, False, e1
 
 
 def _frame_axes(e1, a1, e2, a2):
@@ -432,7 +434,7 @@ def _run_frames(script, trial, plan):
                 E = np.cross(X, np.cross(X, Sx - J))
                 ratio = nums[0] ** 2 / (X @ X)
                 nE = np.sqrt(E @ E)
-                if ratio > 1.0 or nE <= 1e-12 * (X @ X):
+                if ratio > 1.0 or nE <= 1e-12 * (X @ X):  # hip closer than delta, or on one line
                     if policy == "error":
                         raise _singular_error(script, trial, c, np.arange(F) == f)
                     p, new_s = nan3, True
@@ -442,7 +444,7 @@ def _run_frames(script, trial, plan):
                 s = S(c.j) or S(c.t) or S(c.s) or new_s
             elif isinstance(c, Orient):
                 p1, p2, p3 = P(c.target), P(c.m2), P(c.m3)
-                e2, sing, e1, _ = _frame_orient(p1, p2, p3, c.a1, c.a2, tol)
+                e2, sing, e1 = _frame_orient(p1, p2, p3, tol)
                 s = S(c.target) or S(c.m2) or S(c.m3) or sing
                 new_s = sing
                 if sing:
@@ -457,7 +459,7 @@ def _run_frames(script, trial, plan):
                             nv = np.sqrt(v @ v)
                             e2 = v / nv if nv >= tol else None
                     elif policy == "fallback":
-                        fe2, fsing, fe1, _ = _frame_orient(p1, p2, P(c.fallback), c.a1, c.a2, tol)
+                        fe2, fsing, fe1 = _frame_orient(p1, p2, P(c.fallback), tol)
                         if not fsing and fe2 is not None:
                             e1, e2 = fe1, fe2
                             s = s or S(c.fallback)

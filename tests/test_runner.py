@@ -321,3 +321,20 @@ def test_random_scripts_engines_agree_and_frames_are_rotations(text, seed):
         R = R[ok]
         np.testing.assert_allclose(np.swapaxes(R, 1, 2) @ R, np.broadcast_to(np.eye(3), R.shape), atol=1e-12)
         np.testing.assert_allclose(np.linalg.det(R), 1.0, atol=1e-12)
+
+
+def test_chord_undefined_frames_flag_or_stop():
+    F = 3
+    J = np.zeros((F, 3))
+    T = np.tile([0.0, 10, 0], (F, 1))
+    T[1] = [0, 1, 0]  # closer than delta
+    S = np.tile([5.0, 5, 0], (F, 1))
+    t = mt.Trial.from_arrays({"J": J, "T": T, "S": S}, units="mm")
+    text = "units mm\nchord C J T S 3\n"
+    for engine in ("vector", "frame"):
+        r = mt.run(text, t, engine=engine)
+        assert r.singular("C").tolist() == [False, True, False]
+        assert np.isnan(r.position("C")[1]).all() and r.reports[0].frames.tolist() == [1]
+        with pytest.raises(mt.SingularError) as info:
+            mt.run(text, t, engine=engine, singular="error")
+        assert info.value.frame == 2 and info.value.line == 2
