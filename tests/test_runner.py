@@ -338,3 +338,29 @@ def test_chord_undefined_frames_flag_or_stop():
         with pytest.raises(mt.SingularError) as info:
             mt.run(text, t, engine=engine, singular="error")
         assert info.value.frame == 2 and info.value.line == 2
+
+
+@pytest.mark.parametrize("policy", ["flag", "hold", "fallback", "error"])
+@pytest.mark.parametrize("engine", ["vector", "frame"])
+def test_collinear_and_coincident_frames_found_exactly_under_each_policy(policy, engine):
+    t = straight_leg_trial()
+    for k in ("RANK", "RHIP"):
+        t.markers[k] = t.markers[k].copy()
+    t.markers["RANK"][4] = t.markers["RKNE"][4]  # aim point on top of the origin
+    t.markers["RHIP"][15] = t.markers["RKNE"][15]  # third point on top of the origin
+    opt = "fallback=RTHI" if policy == "fallback" else f"policy={policy}"
+    if policy == "error":
+        with pytest.raises(mt.SingularError) as info:
+            mt.run(KNEE.format(opt=opt), t, engine=engine)
+        assert info.value.frame == 5
+        return
+    r = mt.run(KNEE.format(opt=opt), t, engine=engine)
+    assert np.flatnonzero(r.singular("rknee")).tolist() == [4, 10, 15]
+    assert r.reports[0].frames.tolist() == [4, 10, 15]
+    finite = np.isfinite(r.orientation("rknee")).all(axis=(1, 2))
+    if policy == "flag":
+        assert np.flatnonzero(~finite).tolist() == [4, 10, 15]
+    elif policy == "hold":
+        assert finite.all()  # 4: whole last good frame; 10, 15: last good second axis
+    else:
+        assert np.flatnonzero(~finite).tolist() == [4]  # no aim direction: a third point cannot help
