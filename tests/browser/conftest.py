@@ -9,10 +9,15 @@
 
 Screenshots go to ``artifacts/browser/`` at the repository root.
 Every browser test is marked ``browser`` and skipped when Chromium or
-Playwright is missing.
+Playwright is missing; with ``MOCAPTUTOR_REQUIRE_BROWSER=1`` (set in CI) it fails instead.
+
+The server's root holds copies of ``NOTEBOOK_FILES`` and of the repository's
+``notebooks/`` directory (open those as ``notebooks/NAME.ipynb``); copies, so that
+JupyterLab's autosave never writes outputs into the repository.
 """
 from __future__ import annotations
 
+import importlib
 import json
 import os
 import shutil
@@ -37,6 +42,23 @@ CHROMIUM_FLAGS = [
 
 #: Files copied next to the test notebooks in the server's root directory.
 NOTEBOOK_FILES = ["explorer_demo.ipynb", "handmade.py"]
+#: Directories of the repository copied into the server's root directory (same name).
+NOTEBOOK_DIRS = ["notebooks"]
+
+#: In CI a missing browser, JupyterLab or Playwright is a failure, not a skip.
+REQUIRE_BROWSER = os.environ.get("MOCAPTUTOR_REQUIRE_BROWSER") == "1"
+
+
+def _missing(reason: str):
+    """Skip the test, or fail it when ``MOCAPTUTOR_REQUIRE_BROWSER=1``."""
+    (pytest.fail if REQUIRE_BROWSER else pytest.skip)(reason)
+
+
+def _import(module: str):
+    try:
+        return importlib.import_module(module)
+    except ImportError as exc:
+        _missing(f"{module} is not importable: {exc}")
 
 
 def pytest_collection_modifyitems(config, items):
@@ -65,7 +87,7 @@ def artifacts() -> Path:
 @pytest.fixture(scope="session")
 def lab_server(tmp_path_factory):
     """A running JupyterLab; yields ``{"url", "root", "log", "env"}``."""
-    pytest.importorskip("jupyterlab")
+    _import("jupyterlab")
     base = tmp_path_factory.mktemp("lab")
     home, cfg, data, runtime, root = (base / n for n in ("home", "config", "data", "runtime",
                                                           "notebooks"))
@@ -75,6 +97,10 @@ def lab_server(tmp_path_factory):
     shutil.copytree(REPO / "jupyter-config" / "labconfig", cfg / "labconfig")
     for name in NOTEBOOK_FILES:
         shutil.copy(HERE / name, root / name)
+    for name in NOTEBOOK_DIRS:
+        if (REPO / name).is_dir():
+            shutil.copytree(REPO / name, root / name,
+                            ignore=shutil.ignore_patterns(".ipynb_checkpoints", "__pycache__"))
     port = _free_port()
     env = dict(os.environ)
     env.update(
@@ -129,10 +155,10 @@ def lab_server(tmp_path_factory):
 @pytest.fixture(scope="session")
 def chromium():
     """Headless Chromium (Debian's package) through Playwright."""
-    sync_api = pytest.importorskip("playwright.sync_api")
+    sync_api = _import("playwright.sync_api")
     exe = shutil.which("chromium") or shutil.which("chromium-browser")
     if exe is None:
-        pytest.skip("the chromium package is not installed (apt-get install -y chromium)")
+        _missing("the chromium package is not installed (apt-get install -y chromium)")
     with sync_api.sync_playwright() as pw:
         browser = pw.chromium.launch(executable_path=exe, headless=True, args=CHROMIUM_FLAGS,
                                      timeout=60_000)
