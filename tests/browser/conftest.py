@@ -84,11 +84,9 @@ def artifacts() -> Path:
     return ARTIFACTS
 
 
-@pytest.fixture(scope="session")
-def lab_server(tmp_path_factory):
-    """A running JupyterLab; yields ``{"url", "root", "log", "env"}``."""
-    _import("jupyterlab")
-    base = tmp_path_factory.mktemp("lab")
+def _start_server(tmp_path_factory, app):
+    """Start ``jupyter lab`` or ``jupyter notebook``; yield its description."""
+    base = tmp_path_factory.mktemp(app)
     home, cfg, data, runtime, root = (base / n for n in ("home", "config", "data", "runtime",
                                                           "notebooks"))
     for d in (home, cfg, data, runtime, root):
@@ -111,15 +109,18 @@ def lab_server(tmp_path_factory):
         MPLBACKEND="Agg", PYDEVD_DISABLE_FILE_VALIDATION="1",
     )
     env.pop("JUPYTER_PATH", None)
-    log = open(base / "jupyterlab.log", "w")
+    log_path = base / f"jupyter-{app}.log"
+    log = open(log_path, "w")
+    appclass = "LabApp" if app == "lab" else "JupyterNotebookApp"
     cmd = [
-        sys.executable, "-m", "jupyter", "lab", "--no-browser",
+        sys.executable, "-m", "jupyter", app, "--no-browser",
         "--ServerApp.ip=127.0.0.1", f"--ServerApp.port={port}", "--ServerApp.port_retries=0",
         "--IdentityProvider.token=", "--ServerApp.password=",
         "--ServerApp.disable_check_xsrf=True", f"--ServerApp.root_dir={root}",
-        "--LabApp.expose_app_in_browser=True", "--LabApp.news_url=",
-        "--LabApp.extension_manager=readonly", "--ServerApp.open_browser=False",
+        f"--{appclass}.expose_app_in_browser=True", "--ServerApp.open_browser=False",
     ]
+    if app == "lab":
+        cmd += ["--LabApp.news_url=", "--LabApp.extension_manager=readonly"]
     if hasattr(os, "geteuid") and os.geteuid() == 0:
         cmd.append("--allow-root")
     proc = subprocess.Popen(cmd, env=env, stdout=log, stderr=subprocess.STDOUT, cwd=root)
@@ -129,17 +130,17 @@ def lab_server(tmp_path_factory):
         while True:
             if proc.poll() is not None:
                 log.flush()
-                pytest.fail("JupyterLab exited:\n" + (base / "jupyterlab.log").read_text()[-3000:])
+                pytest.fail(f"jupyter {app} exited:\n" + log_path.read_text()[-3000:])
             try:
                 if _get(url + "/api/status")[0] == 200:
                     break
             except OSError:
                 pass
             if time.monotonic() > deadline:
-                pytest.fail("JupyterLab did not answer within 60 s:\n"
-                            + (base / "jupyterlab.log").read_text()[-3000:])
+                pytest.fail(f"jupyter {app} did not answer within 60 s:\n"
+                            + log_path.read_text()[-3000:])
             time.sleep(0.3)
-        yield {"url": url, "root": root, "log": base / "jupyterlab.log", "env": env}
+        yield {"url": url, "root": root, "log": log_path, "env": env, "app": app}
     finally:
         proc.terminate()
         try:
@@ -148,8 +149,24 @@ def lab_server(tmp_path_factory):
             proc.kill()
             proc.wait(timeout=5)
         log.close()
-        shutil.copy(base / "jupyterlab.log", ARTIFACTS / "jupyterlab.log") \
-            if ARTIFACTS.exists() else None
+        if ARTIFACTS.exists():
+            shutil.copy(log_path, ARTIFACTS / log_path.name)
+
+
+@pytest.fixture(scope="session")
+def lab_server(tmp_path_factory):
+    """A running JupyterLab; yields ``{"url", "root", "log", "env", "app"}``."""
+    _import("jupyterlab")
+    yield from _start_server(tmp_path_factory, "lab")
+
+
+@pytest.fixture(scope="session")
+def notebook_server(tmp_path_factory):
+    """A running Notebook 7 (skipped when the notebook package is missing)."""
+    nb = pytest.importorskip("notebook")
+    if int(nb.__version__.split(".")[0]) < 7:
+        pytest.skip("Notebook 7 or later is needed")
+    yield from _start_server(tmp_path_factory, "notebook")
 
 
 @pytest.fixture(scope="session")
@@ -169,7 +186,7 @@ def chromium():
 
 
 @pytest.fixture
-def lab_page(chromium, lab_server, artifacts, request):
+def lab_page(chromium, artifacts, request):
     """A new browser page (1400x1000); console errors are kept in ``page.console_errors``."""
     context = chromium.new_context(viewport={"width": 1400, "height": 1000})
     page = context.new_page()
@@ -190,8 +207,11 @@ def lab_page(chromium, lab_server, artifacts, request):
 
 
 def open_notebook(page, server, name, timeout=60_000):
-    """Open ``name`` in JupyterLab and wait until its kernel is idle."""
-    page.goto(f"{server['url']}/lab/tree/{name}?reset", timeout=timeout)
+    """Open ``name`` (in JupyterLab or Notebook 7) and wait until its kernel is idle."""
+    if server.get("app", "lab") == "lab":
+        page.goto(f"{server['url']}/lab/tree/{name}?reset", timeout=timeout)
+    else:
+        page.goto(f"{server['url']}/notebooks/{name}", timeout=timeout)
     page.wait_for_selector(".jp-Notebook .jp-Cell", timeout=timeout)
     page.wait_for_function("() => window.jupyterapp !== undefined", timeout=timeout)
     wait_kernel_idle(page, timeout)

@@ -69,17 +69,27 @@ def _wait_canvas_painted(canvas, timeout_s=30.0):
         time.sleep(0.5)
 
 
-def test_settings_override_turns_off_news(lab_server):
+@pytest.mark.parametrize("which", ["lab_server", "notebook_server"])
+def test_settings_override_turns_off_news(which, request):
     """The shipped override is what the server serves as the default settings."""
-    doc = read_json(lab_server, "/lab/api/settings/@jupyterlab/apputils-extension:notification")
+    srv = request.getfixturevalue(which)
+    doc = read_json(srv, "/lab/api/settings/@jupyterlab/apputils-extension:notification")
     props = doc["schema"]["properties"]
     assert props["fetchNews"]["default"] == "false"
     assert props["checkForUpdates"]["default"] is False
 
 
-def test_explorer_renders_and_slider_moves_it(lab_page, lab_server, artifacts):
+@pytest.fixture(params=["lab", "notebook"])
+def server(request):
+    """JupyterLab 4 and Notebook 7 (the latter skipped if not installed)."""
+    return request.getfixturevalue("lab_server" if request.param == "lab"
+                                   else "notebook_server")
+
+
+def test_explorer_renders_and_slider_moves_it(lab_page, server, artifacts):
     page = lab_page
-    open_notebook(page, lab_server, NOTEBOOK)
+    app = server["app"]
+    open_notebook(page, server, NOTEBOOK)
     run_all(page)
     page.wait_for_selector(".mt-explorer", timeout=60_000)
     _assert_no_failure_text(page)
@@ -88,8 +98,8 @@ def test_explorer_renders_and_slider_moves_it(lab_page, lab_server, artifacts):
     assert has_gl, "the 3D view's canvas has no WebGL context"
     canvas.scroll_into_view_if_needed()
     before, counts = _wait_canvas_painted(canvas)
-    (artifacts / "explorer-before.png").write_bytes(before)
-    page.screenshot(path=str(artifacts / "explorer-page.png"))
+    (artifacts / f"explorer-{app}-before.png").write_bytes(before)
+    page.screenshot(path=str(artifacts / f"explorer-{app}-page.png"))
     assert counts["distinct"] > 8, counts
     assert counts["red"] > 20 and counts["green"] > 20 and counts["blue"] > 20, counts
 
@@ -134,7 +144,7 @@ def test_explorer_renders_and_slider_moves_it(lab_page, lab_server, artifacts):
         if changed > 30 or time.monotonic() > deadline:
             break
         time.sleep(0.5)
-    (artifacts / "explorer-after.png").write_bytes(after)
-    page.screenshot(path=str(artifacts / "explorer-page-after.png"))
+    (artifacts / f"explorer-{app}-after.png").write_bytes(after)
+    page.screenshot(path=str(artifacts / f"explorer-{app}-page-after.png"))
     assert changed > 30, f"the canvas did not change after the slider drag ({changed} pixels)"
     _assert_no_failure_text(page)
