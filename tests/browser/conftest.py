@@ -162,10 +162,10 @@ def lab_server(tmp_path_factory):
 
 @pytest.fixture(scope="session")
 def notebook_server(tmp_path_factory):
-    """A running Notebook 7 (skipped when the notebook package is missing)."""
-    nb = pytest.importorskip("notebook")
+    """A running Notebook 7 (skipped, or failed in CI, when it is missing)."""
+    nb = _import("notebook")
     if int(nb.__version__.split(".")[0]) < 7:
-        pytest.skip("Notebook 7 or later is needed")
+        _missing(f"Notebook 7 or later is needed, found {nb.__version__}")
     yield from _start_server(tmp_path_factory, "notebook")
 
 
