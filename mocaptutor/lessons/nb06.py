@@ -1,0 +1,115 @@
+"""Notebook 06, inside ``orient`` (section 13.5.3): the trial, the script variants and the checkers."""
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+DATA = Path(__file__).resolve().parents[2] / "data"
+SCRIPTS = DATA / "scripts"
+
+#: The straight-leg trial of the notebook: 2 s at 60 Hz, noise-free, seed 0.
+TRIAL = dict(motion="straight_leg", seconds=2.0, rate=60.0, seed=0)
+
+
+def straight_leg():
+    """The synthetic performance used in the notebook (the right knee goes straight)."""
+    from mocaptutor import synth
+
+    return synth.perform(TRIAL["motion"], seconds=TRIAL["seconds"], rate=TRIAL["rate"],
+                         seed=TRIAL["seed"])
+
+
+def script_text(name="full_body.mcs") -> str:
+    """The text of a bundled script."""
+    return (SCRIPTS / name).read_text()
+
+
+def without_fallbacks(text: str) -> str:
+    """The script with every ``fallback=NAME`` option removed (its orients use the default policy)."""
+    return re.sub(r"[ \t]+fallback=\S+", "", text)
+
+
+def policy_scripts():
+    """full_body.mcs three ways: ``{"flag": ..., "hold": ..., "fallback": ...}`` with run options.
+
+    Returns a dict policy -> (Script, run keyword arguments).
+    """
+    import mocaptutor as mt
+
+    text = script_text()
+    plain = mt.parse_script(without_fallbacks(text), source="full_body.mcs (no fallbacks)")
+    return {
+        "flag": (plain, {"singular": "flag"}),
+        "hold": (plain, {"singular": "hold"}),
+        "fallback": (mt.parse_script(text, source="full_body.mcs"), {}),
+    }
+
+
+def _hint(msg):
+    print("hint: " + msg)
+    return False
+
+
+def _correct(msg=""):
+    print("correct" + (f": {msg}" if msg else ""))
+    return True
+
+
+def check_pairs(answer) -> bool:
+    """Exercise 1: of the 24 (a1, a2) pairs, how many give a third axis equal to +(e1 x e2)?"""
+    if answer is None:
+        return _hint("loop over the 24 pairs, build each frame with frames.frame_from_axes, "
+                     "and compare its third column with np.cross(e1, e2).")
+    import numpy as np
+
+    from mocaptutor import frames
+
+    e1 = np.array([[1.0, 0.0, 0.0]])
+    e2 = np.array([[0.0, 1.0, 0.0]])
+    n = 0
+    for p1 in pair_tokens():
+        a1, a2 = frames.parse_axis(p1[0]), frames.parse_axis(p1[1])
+        R = frames.frame_from_axes(e1, a1, e2, a2)
+        k = 3 - a1.index - a2.index
+        n += bool(np.allclose(R[0, :, k], np.cross(e1[0], e2[0])))
+    try:
+        ok = int(answer) == n and float(answer) == n
+    except (TypeError, ValueError):
+        ok = False
+    if ok:
+        return _correct("the sign of the third axis depends on the two signs and on whether "
+                        "(a1, a2) is in cyclic order x->y->z")
+    return _hint("not quite. The third axis is +-(e1 x e2): the signs of a1 and a2 and the order "
+                 "of the letters each flip it.")
+
+
+def pair_tokens() -> list:
+    """The 24 (a1, a2) token pairs an orient accepts (different letters, any signs)."""
+    toks = [f"{c}{s}" for c in "xyz" for s in "+-"]
+    return [(a, b) for a in toks for b in toks if a[0] != b[0]]
+
+
+def first_singular_frame(tol=0.01) -> int:
+    """First frame where the right knee's pass-1 orient is singular in the notebook's trial."""
+    import numpy as np
+
+    from mocaptutor.singular import singular_measure
+
+    m = straight_leg().trial.markers
+    s = singular_measure(m["RKNE"], m["RANK"], m["RHIP"])
+    return int(np.flatnonzero(s < tol)[0])
+
+
+def check_first_frame(answer) -> bool:
+    """Exercise 2: the first frame (0-based) in which the knee orient is singular at tol = 0.01."""
+    if answer is None:
+        return _hint("compute singular_measure(RKNE, RANK, RHIP) over the trial and find the "
+                     "first frame below 0.01 (or read the run's reports).")
+    try:
+        ok = int(answer) == first_singular_frame() and float(answer) == int(answer)
+    except (TypeError, ValueError):
+        ok = False
+    if ok:
+        return _correct("the same frame the run reports for `orient rknee RANK Y- RHIP Z+`")
+    return _hint("not that frame. Reports print the trial's own frame numbers, which start at "
+                 "trial.first_frame (1 here); the answer is a 0-based index into the arrays.")
