@@ -7,6 +7,11 @@ the ankle marker best with no shift (checked below). In the AMC, 'rtibia rx' is 
 in degrees and 'rfemur rx' is minus hip flexion.
 
 ``pytest -s`` prints the correlation and RMS difference of knee and hip flexion.
+
+The agreement aimed at was r >= 0.98 and RMS <= 5 deg for knee flexion. The script reaches
+r = 0.96 and RMS = 10.3-10.7 deg. The last three tests show why no marker-rigid construction
+can do much better on this trial: the AMC skeleton's knee and hip centres move against every
+real marker of their segments, by a stride-dependent amount.
 """
 from pathlib import Path
 
@@ -48,8 +53,10 @@ def cmu():
 
 
 def stats(mine, theirs):
-    return (float(np.corrcoef(mine, theirs)[0, 1]), float(np.sqrt(np.mean((mine - theirs) ** 2))),
-            float(np.mean(mine - theirs)))
+    """(r, RMS difference, mean difference, RMS difference with the mean removed)."""
+    d = mine - theirs
+    return (float(np.corrcoef(mine, theirs)[0, 1]), float(np.sqrt(np.mean(d ** 2))),
+            float(np.mean(d)), float(np.std(d)))
 
 
 def test_frames_line_up(cmu):
@@ -83,9 +90,11 @@ def test_chapter_method_against_amc(cmu):
         s = S.lower()
         knee = stats(r.angles(S + "KneeFlexion")[:, 0], m[s + "tibia"][:, 0])
         hip = stats(r.angles(S + "HipFlexion")[:, 0], -m[s + "femur"][:, 0])
-        print(f"39_01 {S} knee flexion r={knee[0]:.4f} RMS={knee[1]:.2f} deg (mean diff {knee[2]:+.2f}); "
-              f"hip flexion r={hip[0]:.4f} RMS={hip[1]:.2f} deg (mean diff {hip[2]:+.2f})")
-        # Below the 0.98 / 5 deg aimed at; see test_knee_marker_slides_in_the_amc_skeleton.
+        print(f"39_01 {S} knee flexion r={knee[0]:.4f} RMS={knee[1]:.2f} deg (mean diff {knee[2]:+.2f}, "
+              f"mean removed {knee[3]:.2f}); hip flexion r={hip[0]:.4f} RMS={hip[1]:.2f} deg "
+              f"(mean diff {hip[2]:+.2f}, mean removed {hip[3]:.2f})")
+        # Below the r >= 0.98 / RMS <= 5 deg aimed at. That target is out of reach for any
+        # knee centre tied to the markers: see test_no_marker_rigid_knee_reaches_the_target.
         assert knee[0] > 0.95 and knee[1] < 12.0
         assert hip[0] > 0.97 and hip[1] < 10.0
 
@@ -112,3 +121,105 @@ def test_knee_marker_slides_in_the_amc_skeleton(cmu):
 
         assert spread("ANK", "tibia", "femur") < 3.0
         assert spread("KNE", "femur", "hipjoint") > 10.0
+
+
+def _unit(v):
+    return v / np.linalg.norm(v, axis=1)[:, None]
+
+
+def _frame(origin, towards, side):
+    """Rotation (F,3,3), columns x y z: y from origin towards ``towards``, x as close to ``side``."""
+    y = _unit(towards - origin)
+    z = _unit(np.cross(side, y))
+    return np.stack([np.cross(y, z), y, z], axis=2)
+
+
+def _knee_angle(hip, knee, ankle):
+    t, s = knee - hip, ankle - knee
+    c = np.einsum("fi,fi->f", t, s) / np.linalg.norm(t, axis=1) / np.linalg.norm(s, axis=1)
+    return np.degrees(np.arccos(np.clip(c, -1, 1)))
+
+
+def test_no_marker_rigid_knee_reaches_the_target(cmu):
+    """An upper bound for every knee centre that is fixed relative to real leg markers.
+
+    For each frame built from the markers (thigh or shank, any origin marker), the AMC knee
+    centre is written in that frame and its mean over the walk is used as a fixed offset. That
+    is the best constant offset there is for that frame. It is fitted to the AMC itself, so it
+    is a diagnostic and never a calibration. Even so, knee flexion stays at r <= 0.97 on both
+    sides, with our hip and ankle or with the AMC's. The reason is that the AMC knee moves
+    forwards and backwards by 19-30 mm (standard deviation) in every one of these frames. The
+    largest gap is in late stance: there the AMC knee stays flexed about 35 deg while the
+    markers straighten to about 15 deg. With the AMC knee centre itself, r = 0.996.
+    """
+    t, J, m = cmu["trial"], cmu["joints"], cmu["motion"]
+    r1 = mt.run(cmu["script"], t, params=cmu["params"], passes="1")
+    side = r1.orientation("root")[:, :, 0]
+    M = t.markers
+    for s in "rl":
+        S = s.upper()
+        ref = m[s + "tibia"][:, 0]
+        hip, ankle = r1.position(s + "hips"), r1.position(s + "ankle")
+        K = J[s + "femur"]
+        kne, ank, shn, thi = M[S + "KNE"], M[S + "ANK"], M[S + "SHN"], M[S + "THI"]
+        frames = {
+            "thigh KNE->hip": (kne, _frame(kne, hip, side)),
+            "thigh KNE->THI": (kne, _frame(kne, thi, side)),
+            "thigh THI->KNE": (thi, _frame(thi, kne, side)),
+            "thigh hip->THI": (hip, _frame(hip, thi, side)),
+            "shank ANK->KNE": (ank, _frame(ank, kne, side)),
+            "shank ANK->SHN": (ank, _frame(ank, shn, side)),
+            "shank SHN->KNE": (shn, _frame(shn, kne, side)),
+        }
+        best = 0.0
+        for name, (o, R) in frames.items():
+            local = np.einsum("fji,fj->fi", R, K - o)
+            knee = o + np.einsum("fij,j->fi", R, local.mean(axis=0))
+            ours = stats(_knee_angle(hip, knee, ankle), ref)
+            amc = stats(_knee_angle(J[s + "hipjoint"], knee, J[s + "tibia"]), ref)
+            print(f"\n{S} knee fixed in {name}: AMC knee moves {local[:, 2].std():.1f} mm fore-aft; "
+                  f"best fixed offset gives r={ours[0]:.3f} RMS={ours[1]:.2f} "
+                  f"(with the AMC hip and ankle r={amc[0]:.3f})", end="")
+            assert local[:, 2].std() > 15.0
+            best = max(best, ours[0], amc[0])
+        assert best < 0.975
+        exact = stats(_knee_angle(hip, K, ankle), ref)
+        print(f"\n{S} our hip and ankle with the AMC knee: r={exact[0]:.4f} RMS={exact[1]:.2f}")
+        assert exact[0] > 0.99
+
+
+def test_amc_hip_moves_against_the_waist_markers(cmu):
+    """The AMC hip centres are fixed in the AMC root, but that root moves up and down by about
+    10 mm (standard deviation) against the four waist markers. A hip centre fixed in a frame of
+    those markers cannot follow it. Near a straight knee, 10 mm of hip-to-ankle distance is
+    several degrees of flexion."""
+    t, J = cmu["trial"], cmu["joints"]
+    r1 = mt.run(cmu["script"], t, params=cmu["params"], passes="1")
+    o, R = r1.position("root"), r1.orientation("root")
+    for s in "rl":
+        local = np.einsum("fji,fj->fi", R, J[s + "hipjoint"] - o)
+        assert 7.0 < local[:, 1].std() < 14.0
+        assert local[:, 0].std() < 5.0 and local[:, 2].std() < 5.0
+
+
+def test_functional_hip_centre_is_not_usable_on_this_walk(cmu):
+    """Why the hip offsets are proportions of the pelvis width and not a best-fit centre of
+    rotation (13.5.6). The least-squares sphere through the KNE and THI markers, seen in the
+    pelvis frame over the walk, puts the hip centre further out than the waist markers
+    themselves. A walk turns the thigh over too small a range for such a fit."""
+    t = cmu["trial"]
+    r1 = mt.run(cmu["script"], t, params=cmu["params"], passes="1")
+    o, R = r1.position("root"), r1.orientation("root")
+    half_width = cmu["params"]["width"] / 2
+    for S in "RL":
+        rows, rhs = [], []
+        for k, name in enumerate(("KNE", "THI")):
+            p = np.einsum("fji,fj->fi", R, t.markers[S + name] - o)
+            e = np.zeros((len(p), 2))
+            e[:, k] = 1.0
+            rows.append(np.concatenate([2 * p, e], axis=1))
+            rhs.append((p ** 2).sum(axis=1))
+        c = np.linalg.lstsq(np.concatenate(rows), np.concatenate(rhs), rcond=None)[0]
+        print(f"\n{S} sphere-fit hip centre in the pelvis frame: {np.round(c[:3], 1)} mm "
+              f"(half the waist width {half_width:.1f})", end="")
+        assert abs(c[0]) > half_width
