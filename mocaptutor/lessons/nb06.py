@@ -2,7 +2,10 @@
 from __future__ import annotations
 
 import re
+from functools import lru_cache
 from pathlib import Path
+
+from . import correct, hint, wrong
 
 DATA = Path(__file__).resolve().parents[2] / "data"
 SCRIPTS = DATA / "scripts"
@@ -11,6 +14,7 @@ SCRIPTS = DATA / "scripts"
 TRIAL = dict(motion="straight_leg", seconds=2.0, rate=60.0, seed=0)
 
 
+@lru_cache(maxsize=1)
 def straight_leg():
     """The synthetic performance used in the notebook (the right knee goes straight)."""
     from mocaptutor import synth
@@ -45,20 +49,19 @@ def policy_scripts():
     }
 
 
-def _hint(msg):
-    print("hint: " + msg)
-    return False
+def _whole(value):
+    """``value`` as an int when it is a whole number, else None."""
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        return None
+    return int(v) if v.is_integer() else None
 
 
-def _correct(msg=""):
-    print("correct" + (f": {msg}" if msg else ""))
-    return True
-
-
-def check_pairs(answer) -> bool:
+def check_pairs(answer):
     """Exercise 1: of the 24 (a1, a2) pairs, how many give a third axis equal to +(e1 x e2)?"""
     if answer is None:
-        return _hint("loop over the 24 pairs, build each frame with frames.frame_from_axes, "
+        return hint("loop over the 24 pairs, build each frame with frames.frame_from_axes, "
                      "and compare its third column with np.cross(e1, e2).")
     import numpy as np
 
@@ -72,14 +75,10 @@ def check_pairs(answer) -> bool:
         R = frames.frame_from_axes(e1, a1, e2, a2)
         k = 3 - a1.index - a2.index
         n += bool(np.allclose(R[0, :, k], np.cross(e1[0], e2[0])))
-    try:
-        ok = int(answer) == n and float(answer) == n
-    except (TypeError, ValueError):
-        ok = False
-    if ok:
-        return _correct("the sign of the third axis depends on the two signs and on whether "
+    if _whole(answer) == n:
+        return correct("the sign of the third axis depends on the two signs and on whether "
                         "(a1, a2) is in cyclic order x->y->z")
-    return _hint("not quite. The third axis is +-(e1 x e2): the signs of a1 and a2 and the order "
+    return wrong("the third axis is +-(e1 x e2): the signs of a1 and a2 and the order "
                  "of the letters each flip it.")
 
 
@@ -100,16 +99,13 @@ def first_singular_frame(tol=0.01) -> int:
     return int(np.flatnonzero(s < tol)[0])
 
 
-def check_first_frame(answer) -> bool:
+def check_first_frame(answer):
     """Exercise 2: the first frame (0-based) in which the knee orient is singular at tol = 0.01."""
     if answer is None:
-        return _hint("compute singular_measure(RKNE, RANK, RHIP) over the trial and find the "
+        return hint("compute singular_measure(RKNE, RANK, RHIP) over the trial and find the "
                      "first frame below 0.01 (or read the run's reports).")
-    try:
-        ok = int(answer) == first_singular_frame() and float(answer) == int(answer)
-    except (TypeError, ValueError):
-        ok = False
-    if ok:
-        return _correct("the same frame the run reports for `orient rknee RANK Y- RHIP Z+`")
-    return _hint("not that frame. Reports print the trial's own frame numbers, which start at "
+    if _whole(answer) == first_singular_frame():
+        return correct("the report prints it one higher, as the trial's own frame number "
+                       "(trial.first_frame is 1)")
+    return wrong("not that frame. Reports print the trial's own frame numbers, which start at "
                  "trial.first_frame (1 here); the answer is a 0-based index into the arrays.")
