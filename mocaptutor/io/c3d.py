@@ -769,9 +769,9 @@ def write_c3d(result, path, axis_length: float | None = None, inputs=()) -> None
     events) converted to the result's units, then every virtual marker the
     script made; each oriented virtual marker also as three axis-tip points
     ``NAME_X``, ``NAME_Y``, ``NAME_Z`` (``origin + R[:, i] * axis_length``);
-    then the joint angles (one point per joint, labelled with the joint's name,
-    or ``NAME_angles`` if a marker already has that name) and named angle
-    outputs, listed in POINT:ANGLES. Frames where a virtual marker is singular
+    then the joint angles (one point per joint, labelled ``JOINT_angles``) and
+    the named angle outputs of ``angles`` lines (labelled with their name),
+    all listed in POINT:ANGLES. Frames where a virtual marker is singular
     are gaps. The description of each point says what it is (for angles: the
     sequence and the parent).
 
