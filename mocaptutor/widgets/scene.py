@@ -225,7 +225,7 @@ class Scene:
                 scale=(h * max(len(name), 2) * 0.6, h, 1.0),
             )
             self.label_sprites[name] = sprite
-        # --- floor, camera, lights ------------------------------------------
+        # --- floor and camera ----------------------------------------------
         span = max(self.travel, self.size)
         grid_size = float(10 ** np.ceil(np.log10(1.5 * span)))
         if grid_size > 3 * span:
@@ -242,18 +242,16 @@ class Scene:
         d = 0.6 * self.travel + 1.9 * self.size
         # front-right of the performer, who faces -Z
         cam_pos = (float(c[0] + 0.55 * d), float(c[1] + 0.2 * d), float(c[2] - 0.8 * d))
+        # every material is unlit (basic), so the scene needs no lights
         self.camera = p3.PerspectiveCamera(position=cam_pos, up=(0, 1, 0), fov=40,
                                            aspect=width / height, near=self.size / 100,
-                                           far=(self.travel + self.size) * 100,
-                                           children=[p3.DirectionalLight(intensity=0.6,
-                                                                         position=(1, 1, 1))])
+                                           far=(self.travel + self.size) * 100)
         self.controls = p3.OrbitControls(controlling=self.camera,
                                          target=tuple(float(v) for v in c))
         self.camera.lookAt(tuple(float(v) for v in c))
         self.scene = p3.Scene(
             children=[self.grid, self.axes, self.bones, self.tripods, self.markers,
-                      self.highlight_mesh, *self.label_sprites.values(), self.camera,
-                      p3.AmbientLight(intensity=0.6)],
+                      self.highlight_mesh, *self.label_sprites.values(), self.camera],
             background=_BACKGROUND,
         )
         self.renderer = p3.Renderer(scene=self.scene, camera=self.camera,
