@@ -1,0 +1,82 @@
+"""Notebook 08, computing angles (section 13.5.5): the trial, the gimbal ramp and the checkers."""
+from __future__ import annotations
+
+from functools import lru_cache
+from pathlib import Path
+
+import numpy as np
+
+from . import correct, hint, wrong
+
+SCRIPTS = Path(__file__).resolve().parents[2] / "data" / "scripts"
+
+
+@lru_cache(maxsize=1)
+def walk():
+    """2.2 s of walking at 60 Hz, 1 mm of noise (seed 2)."""
+    from mocaptutor import synth
+
+    return synth.perform("walk", seconds=2.2, rate=60.0, noise_mm=1.0, seed=2)
+
+
+@lru_cache(maxsize=1)
+def full_body():
+    """data/scripts/full_body.mcs, parsed."""
+    import mocaptutor as mt
+
+    return mt.load_script(SCRIPTS / "full_body.mcs")
+
+
+def gimbal_ramp(n=61):
+    """ZXY angles (F, 3) whose middle (x) angle sweeps 60 -> 120 degrees through exactly 90,
+    with a slow wobble about z and a constant 10 degrees about y."""
+    x = np.linspace(60.0, 120.0, n)
+    z = 20.0 * np.sin(np.linspace(0.0, np.pi, n))
+    return np.stack([z, x, np.full(n, 10.0)], axis=1)
+
+
+def spin(n=73, turns=2.0):
+    """ZXY angles of a steady spin about y (turns full turns) with small constant z and x."""
+    return np.stack([np.full(n, 5.0), np.full(n, 10.0), np.linspace(0.0, 360.0 * turns, n)], axis=1)
+
+
+def check_intrinsic(answer):
+    """Exercise 1: the intrinsic sequence equal to extrinsic ``'yxz'`` with the angles reversed."""
+    if answer is None:
+        return hint("compare matrix_from_euler('yxz', [a, b, c]) with matrix_from_euler(S, [c, b, a]) "
+                    "for a few upper-case S.")
+    if not isinstance(answer, str):
+        return wrong("give the sequence as a string of three letters, e.g. 'XYZ'.")
+    from mocaptutor.angles import SEQUENCES, matrix_from_euler
+
+    if answer not in SEQUENCES:
+        return wrong(f"{answer!r} is not one of the 24 sequences in mocaptutor.angles.SEQUENCES.")
+    a = np.array([25.0, -40.0, 65.0])
+    same = np.allclose(matrix_from_euler("yxz", a), matrix_from_euler(answer, a[::-1]))
+    if same and answer.isupper():
+        return correct("turning about the moving axes Z, X, Y is turning about the fixed axes "
+                       "y, x, z in the opposite order.")
+    if same:
+        return wrong("that is the same rotation, but written extrinsic (lower case); give the "
+                     "intrinsic (upper case) name.")
+    return wrong(f"{answer} with the angles reversed gives a different matrix.")
+
+
+def check_lock(answer):
+    """Exercise 2: a middle angle (degrees) at which ZXY is in gimbal lock."""
+    if answer is None:
+        return hint("try euler_from_matrix(matrix_from_euler('ZXY', [20, m, 10]), 'ZXY') for a "
+                    "few middle angles m and look at the gimbal flag.")
+    try:
+        m = float(answer)
+    except (TypeError, ValueError):
+        return wrong(f"{answer!r} is not a number of degrees.")
+    if not np.isfinite(m):
+        return wrong("give a finite angle.")
+    from mocaptutor.angles import euler_from_matrix, matrix_from_euler
+
+    _, locked = euler_from_matrix(matrix_from_euler("ZXY", [20.0, m, 10.0]), "ZXY")
+    if bool(locked):
+        return correct(f"at {m:g} degrees about x the z and y axes line up: only z + y (or z - y) "
+                       "is determined.")
+    return wrong(f"at {m:g} degrees the three angles are still determined.")
