@@ -1,0 +1,55 @@
+"""Exercise checkers for the notebooks in notebooks/, one module per notebook (nb00 ... nb11).
+
+A notebook ends with an exercise cell (``answer = None``) and a check cell, e.g.
+``nb02.check_tilt(answer)``. A checker never raises on a student's answer: it returns a
+:class:`Feedback` that shows as one line of text in the notebook and is true only when
+the answer is right. ``None`` (not answered yet) gives a hint.
+
+The lesson modules only arrange data for a lesson and check answers; every computation
+is a call into the library.
+"""
+from __future__ import annotations
+
+__all__ = ["Feedback", "correct", "wrong", "hint"]
+
+
+class Feedback:
+    """The verdict on one answer.
+
+    Attributes
+    ----------
+    ok : bool or None
+        True (right), False (wrong) or None (no answer yet).
+    message : str
+    """
+
+    __slots__ = ("ok", "message")
+
+    def __init__(self, ok, message: str):
+        self.ok = ok
+        self.message = message
+
+    def __bool__(self) -> bool:
+        return self.ok is True
+
+    def __repr__(self) -> str:
+        mark = {True: "correct", False: "not yet", None: "hint"}[self.ok]
+        return f"{mark}: {self.message}"
+
+    def _repr_html_(self) -> str:
+        import html
+
+        colour = {True: "#1a7f37", False: "#b35900", None: "#555"}[self.ok]
+        return f'<p style="color:{colour}">{html.escape(repr(self))}</p>'
+
+
+def correct(message: str) -> Feedback:
+    return Feedback(True, message)
+
+
+def wrong(message: str) -> Feedback:
+    return Feedback(False, message)
+
+
+def hint(message: str) -> Feedback:
+    return Feedback(None, message)
