@@ -1,0 +1,104 @@
+"""Notebook 09, finding the parameters (section 13.5.6): the trials, the wrong start and the checkers."""
+from __future__ import annotations
+
+from functools import lru_cache
+from pathlib import Path
+
+import numpy as np
+
+from . import correct, hint, wrong
+
+SCRIPTS = Path(__file__).resolve().parents[2] / "data" / "scripts"
+
+#: The parameters the notebook starts off (the performer's values: 45, 2, 2, 6).
+START = {"root_tilt": 35.0, "knee_offset": 3.0, "ankle_offset": 1.2, "hip_width": 5.0}
+
+#: The joints whose angles are matched against the known pose.
+JOINTS = ["root", "rhips", "rknee", "rankle", "lhips", "lknee", "lankle"]
+
+
+@lru_cache(maxsize=1)
+def full_body():
+    """data/scripts/full_body.mcs, parsed."""
+    import mocaptutor as mt
+
+    return mt.load_script(SCRIPTS / "full_body.mcs")
+
+
+@lru_cache(maxsize=1)
+def calibration():
+    """The synthetic performer holding the calibration pose: 0.5 s at 30 Hz, no noise."""
+    from mocaptutor import synth
+
+    return synth.perform("calibration", seconds=0.5, rate=30.0, seed=0)
+
+
+@lru_cache(maxsize=1)
+def walk():
+    """A walk (2.2 s at 60 Hz, 1 mm noise, 8 mm soft-tissue artefact) for the statistics."""
+    from mocaptutor import synth
+
+    return synth.perform("walk", seconds=2.2, rate=60.0, noise_mm=1.0, tissue_mm=8.0, seed=4)
+
+
+def pose_error(params, joints=None) -> dict:
+    """RMS difference (degrees) between the processed and the known calibration angles, per joint."""
+    import mocaptutor as mt
+
+    cal = calibration()
+    r = mt.run(full_body(), cal.trial, params=dict(params))
+    out = {}
+    for j in joints or JOINTS:
+        d = (r.angles(j) - cal.truth.angles(j) + 180.0) % 360.0 - 180.0
+        out[j] = float(np.sqrt(np.mean(d ** 2)))
+    return out
+
+
+def check_params(answer):
+    """Exercise 1: values of the four started-off parameters that make the pose read its angles."""
+    if answer is None:
+        return hint("drag the sliders until the solid lines sit on the dashed ones, then copy "
+                    "them: answer = {k: ex.params[k] for k in lesson.START}.")
+    if not isinstance(answer, dict):
+        return wrong("give a dict, e.g. {'root_tilt': 40, 'knee_offset': 2.5, ...}.")
+    missing = [k for k in START if k not in answer]
+    if missing:
+        return wrong(f"give a value for {', '.join(missing)} too.")
+    try:
+        values = {k: float(answer[k]) for k in START}
+    except (TypeError, ValueError):
+        return wrong("every value must be a number.")
+    if not all(np.isfinite(v) for v in values.values()):
+        return wrong("every value must be a finite number.")
+    try:
+        err = pose_error(values)
+    except Exception as exc:  # a value that breaks the script is a wrong answer, not a crash
+        return wrong(f"the script does not run with these values ({type(exc).__name__}: {exc}).")
+    worst = max(err, key=lambda j: err[j] if np.isfinite(err[j]) else np.inf)
+    if all(np.isfinite(e) and e < 0.5 for e in err.values()):
+        return correct(f"every matched joint within 0.5 degrees (worst {worst}, {err[worst]:.2f}).")
+    return wrong(f"{worst} is still {err[worst]:.1f} degrees off the known pose.")
+
+
+def strongest(joint="rhips") -> str:
+    """The parameter of :data:`START` with the largest RMS effect on ``joint``'s angles."""
+    from mocaptutor import calibrate
+
+    cal = calibration()
+    tab = calibrate.sensitivity_table(full_body(), cal.trial, params=list(START),
+                                      values=START, joints=[joint])
+    return max(tab, key=lambda p: tab[p][joint])
+
+
+def check_strongest(answer):
+    """Exercise 2: which started-off parameter moves the right hip's angles most per unit."""
+    if answer is None:
+        return hint("look at the sensitivity table: the rhips column, largest number.")
+    if not isinstance(answer, str) or answer not in START:
+        return wrong(f"answer with one of {', '.join(START)} (a string).")
+    best = strongest("rhips")
+    if answer == best:
+        return correct(f"{best}: a small error in it shows up as a big error in the hip's angles, "
+                       "so it is the one to measure most carefully.")
+    return wrong(f"{answer} matters less for rhips than another one; compare the numbers "
+                 "(degrees per inch or per degree).")
