@@ -136,8 +136,8 @@ def test_length_params_inferred_from_pass_two(script):
     assert bones[("rankle", "rtoe")].circular
     assert not bones[("rhips", "rknee")].circular
     chapter = mt.load_script(SCRIPTS / "chapter_leg.mcs")
-    # the chapter writes its lengths as numbers (`move rknee 0 -15 0`): nothing to write back
-    assert C.length_params(chapter) == []
+    # the right leg keeps the chapter's numbers (`move rknee 0 -15 0`), the left one has parameters
+    assert {(b.param, b.child) for b in C.length_params(chapter)} == {("thigh", "lknee"), ("shin", "lankle")}
 
 
 def test_bone_lengths_from_walk_within_1mm(script):
