@@ -1,0 +1,81 @@
+"""Notebook 10, real data: the Vicon trials, the scripts and the checkers."""
+from __future__ import annotations
+
+from functools import lru_cache
+from pathlib import Path
+
+import numpy as np
+
+from . import correct, hint, wrong
+
+DATA = Path(__file__).resolve().parents[2] / "data"
+SCRIPTS = DATA / "scripts"
+PIG = DATA / "real" / "btk_pig_lowerbody"
+MOTION = PIG / "PiG_Motion3_FF.c3d"
+STATIC = PIG / "PiG_Calibration3_FF.c3d"
+
+
+@lru_cache(maxsize=2)
+def read(path):
+    """A C3D trial (read once per session)."""
+    from mocaptutor.io import read_c3d
+
+    return read_c3d(path)
+
+
+@lru_cache(maxsize=2)
+def script(name):
+    """A bundled script, parsed: ``"chapter_on_pig_markers.mcs"`` or ``"pig_lowerbody.mcs"``."""
+    import mocaptutor as mt
+
+    return mt.load_script(SCRIPTS / name)
+
+
+def chapter_params() -> dict:
+    """chapter_on_pig_markers.mcs's parameters measured on the static trial."""
+    from mocaptutor.measure import measure_pig_static
+
+    return measure_pig_static(script("chapter_on_pig_markers.mcs"), read(STATIC))
+
+
+def knee_rms(side) -> float:
+    """RMS difference (degrees) of the chapter method's knee flexion from Nexus's, on the motion."""
+    import mocaptutor as mt
+
+    mo = read(MOTION)
+    r = mt.run(script("chapter_on_pig_markers.mcs"), mo, params=chapter_params())
+    d = r.angles(f"{side}KneeFlexion")[:, 0] - mo.outputs[f"{side}KneeAnglesV"][:, 0]
+    return float(np.sqrt(np.mean(d ** 2)))
+
+
+def check_knee_offset(answer):
+    """Exercise 1: the right knee offset (mm, marker centre to knee centre) from the subject's
+    knee width and the marker diameter."""
+    if answer is None:
+        return hint("half the knee width (motion.subject['RKneeWidth']) plus the marker radius "
+                    "(14 mm markers).")
+    try:
+        v = float(answer)
+    except (TypeError, ValueError):
+        return wrong(f"{answer!r} is not a length in mm.")
+    want = chapter_params()["rkneeoff"]
+    if abs(v - want) < 0.5:
+        return correct(f"{want:g} mm, the value measure_pig_static put into rkneeoff.")
+    if abs(v - read(STATIC).subject["RKneeWidth"]) < 0.5:
+        return wrong("that is the whole knee width; the marker sits on one side of the knee.")
+    return wrong("not quite: the marker's centre is half a knee width plus one marker radius "
+                 "from the knee's centre.")
+
+
+def check_better_knee(answer):
+    """Exercise 2: which knee ('L' or 'R') the chapter's method follows more closely (smaller RMS)."""
+    if answer is None:
+        return hint("compute the RMS difference from Nexus for both knees and compare.")
+    if not isinstance(answer, str) or answer.strip().upper()[:1] not in ("L", "R"):
+        return wrong("answer 'L' or 'R'.")
+    rms = {s: knee_rms(s) for s in "LR"}
+    best = min(rms, key=rms.get)
+    if answer.strip().upper()[:1] == best:
+        return correct(f"{best}: {rms[best]:.1f} against {rms['L' if best == 'R' else 'R']:.1f} degrees "
+                       "RMS.")
+    return wrong(f"compare again: {rms['L']:.2f} (L) and {rms['R']:.2f} (R)? Compute them first.")
