@@ -91,3 +91,18 @@ def test_missing_marker_is_collapsed_not_dropped():
     np.testing.assert_array_equal(buf[6:], np.tile(buf[6], (6, 1)))  # knee: one point
     assert sc.highlight_mesh.visible
     assert not sc.label_sprites["knee"].visible
+
+
+def test_z_up_data_is_turned_for_display_only():
+    F = 3
+    tall = {f"M{i}": np.tile([0.0, 0.1 * i, 10.0 * i], (F, 1)) for i in range(12)}  # tall in Z
+    d = MotionData(real=tall, positions={"root": np.tile([1.0, 2.0, 3.0], (F, 1))})
+    from mocaptutor.widgets.data import guess_up
+
+    assert guess_up(d) == "z"
+    shown = d.to_display("auto")
+    np.testing.assert_allclose(shown.positions["root"][0], [1.0, 3.0, -2.0])
+    R = shown.orientations["root"][0]
+    np.testing.assert_allclose(R[:, 2], [0, 1, 0], atol=1e-12)   # the lab's z axis is up
+    assert np.isclose(np.linalg.det(R), 1.0)
+    assert d.to_display("y") is d

@@ -32,13 +32,15 @@ __all__ = [
 ]
 
 
-def scene(result, frame=0, **kwargs):
+def scene(result, frame=0, up="auto", **kwargs):
     """A scene of a processor result with a frame scrubber under it.
 
     Parameters
     ----------
     result : Result or MotionData
     frame : int
+    up : {"auto", "y", "z"}
+        Lab axis drawn upwards (see :class:`Explorer`).
     **kwargs
         Passed to :class:`Scene` (``width``, ``height``, ``labels``, ...).
 
@@ -50,6 +52,9 @@ def scene(result, frame=0, **kwargs):
     import ipywidgets as w
 
     data = result if isinstance(result, MotionData) else MotionData.from_result(result)
+    if up == "auto":
+        up = getattr(getattr(result, "trial", None), "up", None) or "auto"
+    data = data.to_display(up)
     sc = Scene(data, frame=frame, **kwargs)
     scrub = FrameScrubber(data.n_frames, data.rate, frame=frame, on_change=sc.set_frame)
     box = w.VBox([sc.renderer, scrub.widget])

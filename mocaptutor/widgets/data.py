@@ -12,7 +12,45 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-__all__ = ["MotionData", "joint_pairs"]
+__all__ = ["MotionData", "joint_pairs", "guess_up"]
+
+
+def guess_up(data) -> str:
+    """Which lab axis points up in ``data``: ``"y"`` (the chapter's) or ``"z"``.
+
+    A standing or walking subject is taller than it is wide or deep, so the
+    axis with the larger typical extent within one frame, of Y and Z, is taken
+    as up.
+
+    Parameters
+    ----------
+    data : MotionData
+
+    Returns
+    -------
+    str
+    """
+    p = data._stack()
+    if p.size == 0:
+        return "y"
+    typical = _typical_sides(p)
+    if np.all(np.isfinite(typical[1:])) and typical[2] > 1.2 * typical[1]:
+        return "z"
+    return "y"
+
+
+def _typical_sides(p):
+    """Median over frames of each axis' 5th-95th percentile spread of the markers, shape (3,)."""
+    n = p.shape[1]
+    sub = p[:: max(1, p.shape[0] // 200)]  # 200 frames are plenty
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)  # all-NaN frames
+        if n >= 10:
+            hi, lo = np.nanpercentile(sub, [95, 5], axis=1)
+        else:
+            hi, lo = np.nanmax(sub, axis=1), np.nanmin(sub, axis=1)
+        out = np.nanmedian(hi - lo, axis=0)
+    return np.where(np.isfinite(out), out, 0.0)
 
 
 def joint_pairs(joints) -> list:
@@ -177,6 +215,40 @@ class MotionData:
             units=getattr(result, "units", None) or getattr(trial, "units", None),
         )
 
+    def to_display(self, up="y") -> "MotionData":
+        """The same data turned so that ``up`` becomes the display's +Y.
+
+        The scene and the static figures draw the chapter's axes (+Y up). A
+        trial recorded with +Z up (most C3D files from Vicon systems) is turned
+        by -90 degrees about X for display only: (x, y, z) -> (x, z, -y).
+        Tripods turn with it, so each still shows the marker's own axes.
+
+        Parameters
+        ----------
+        up : {"y", "z", "auto"}
+            ``"auto"``: see :func:`guess_up`.
+
+        Returns
+        -------
+        MotionData
+            ``self`` when ``up`` is ``"y"``.
+        """
+        if up == "auto":
+            up = guess_up(self)
+        if up in ("y", "Y", None):
+            return self
+        if up not in ("z", "Z"):
+            raise ValueError(f"up must be 'y', 'z' or 'auto', not {up!r}")
+        m = np.array([[1.0, 0.0, 0.0], [0.0, 0.0, 1.0], [0.0, -1.0, 0.0]])
+        turn = lambda p: p @ m.T  # noqa: E731
+        return MotionData(
+            real={k: turn(v) for k, v in self.real.items()},
+            positions={k: turn(v) for k, v in self.positions.items()},
+            orientations={k: m @ r for k, r in self.orientations.items()},
+            bones=list(self.bones), singular=dict(self.singular), rate=self.rate,
+            units=self.units,
+        )
+
     def extent(self):
         """Centre, size and floor height of everything drawn.
 
@@ -187,7 +259,8 @@ class MotionData:
         size : float
             Largest side of that box (1.0 when nothing is finite).
         floor : float
-            Lowest Y (the chapter's up axis) of any marker.
+            Lowest Y (the chapter's up axis) of the markers, leaving out the
+            lowest 0.5 % of samples (a stray marker does not sink the floor).
         """
         arrays = [a for a in (*self.real.values(), *self.positions.values())]
         if not arrays:
@@ -201,7 +274,7 @@ class MotionData:
         size = float(np.max(hi - lo))
         if not size > 0:
             size = 1.0
-        return (lo + hi) / 2, size, float(np.min(allp[:, 1]))
+        return (lo + hi) / 2, size, float(np.percentile(allp[:, 1], 0.5))
 
     def _stack(self):
         arrays = [a for a in (*self.real.values(), *self.positions.values())]
@@ -210,8 +283,11 @@ class MotionData:
         return np.stack(arrays, axis=1)  # (F, N, 3)
 
     def body_size(self) -> float:
-        """Typical size of the subject in one frame (median over frames of the largest
-        side of the frame's bounding box); sets the size of tripods and labels.
+        """Typical size of the subject in one frame; sets the size of tripods and labels.
+
+        The largest side of the frame's box of markers, with the 5 % most outlying
+        markers on each side left out (a wand or a stray marker on the floor does
+        not count), median over frames.
 
         Returns
         -------
@@ -221,15 +297,11 @@ class MotionData:
         p = self._stack()
         if p.size == 0:
             return 1.0
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore", RuntimeWarning)  # all-NaN frames
-            side = np.nanmax(np.nanmax(p, axis=1) - np.nanmin(p, axis=1), axis=1)
-        side = side[np.isfinite(side)]
-        size = float(np.median(side)) if side.size else 0.0
+        size = float(np.nanmax(_typical_sides(p))) if np.any(np.isfinite(p)) else 0.0
         return size if size > 0 else self.extent()[1]
 
     def frame_centre(self, frame) -> np.ndarray:
-        """Middle of the bounding box of frame ``frame``, shape (3,)."""
+        """Middle of the markers of frame ``frame`` (median of each coordinate), shape (3,)."""
         p = self._stack()
         if p.size == 0:
             return np.zeros(3)
@@ -237,5 +309,5 @@ class MotionData:
         q = q[np.all(np.isfinite(q), axis=1)]
         if not len(q):
             return self.extent()[0]
-        return (q.min(axis=0) + q.max(axis=0)) / 2
+        return np.median(q, axis=0)
 

@@ -19,7 +19,7 @@ import time
 import numpy as np
 
 from .controls import CommandStepper, FrameScrubber, ParamSliders
-from .data import MotionData, joint_names, joint_sequence
+from .data import MotionData, guess_up, joint_names, joint_sequence
 from .plots import AnglePlots
 from .scene import Scene
 
@@ -73,6 +73,11 @@ class Explorer:
         Show the angle plots.
     run_kwargs : dict, optional
         Passed to ``mocaptutor.run`` (e.g. ``singular="hold"``, ``tol=0.05``).
+    up : {"auto", "y", "z"}
+        Which lab axis is drawn upwards. The chapter's is +Y; many C3D files
+        have +Z up. ``"auto"`` uses the trial's ``up`` attribute when it has
+        one, else guesses from the markers (:func:`~mocaptutor.widgets.data.guess_up`).
+        Display only: numbers and angles are not changed.
 
     Attributes
     ----------
@@ -103,7 +108,7 @@ class Explorer:
 
     def __init__(self, script, trial, truth=None, params=None, joints=None, frame=0,
                  width=640, height=460, labels="auto", continuous_update=False, plots=True,
-                 run_kwargs=None):
+                 run_kwargs=None, up="auto"):
         import ipywidgets as widgets
 
         import mocaptutor as mt
@@ -126,7 +131,10 @@ class Explorer:
         t0 = time.perf_counter()
         self.result = self._run()
         self.names = list(self.result.names)
-        self.data = MotionData.from_result(self.result)
+        raw = MotionData.from_result(self.result)
+        up = getattr(trial, "up", None) if up == "auto" else up
+        self.up = guess_up(raw) if up in (None, "auto") else str(up).lower()
+        self.data = raw.to_display(self.up)
         self.n_frames = self.data.n_frames
         self.time = np.asarray(getattr(self.result, "time", np.arange(self.n_frames)
                                        / self.data.rate), dtype=float)
@@ -222,10 +230,10 @@ class Explorer:
 
     def _state_data(self):
         """MotionData of the state after the first :attr:`k` commands."""
-        if self.k >= len(self.commands):
-            return MotionData.from_result(self.result)
-        st = self.result.state(self.k)
         base = MotionData.from_result(self.result)
+        if self.k >= len(self.commands):
+            return base.to_display(self.up)
+        st = self.result.state(self.k)
         keep = [n for n in base.names if n in st]
         return MotionData(
             real=base.real,
@@ -234,7 +242,7 @@ class Explorer:
             singular={n: st[n][2] for n in keep},
             bones=[(c, p) for c, p in base.bones if c in st and p in st],
             rate=base.rate, units=base.units,
-        )
+        ).to_display(self.up)
 
     def _current_target(self):
         if 0 < self.k <= len(self.commands):
