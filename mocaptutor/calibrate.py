@@ -118,6 +118,11 @@ def _linear(expr, values, name):
     return a, c
 
 
+def _vec(v) -> str:
+    """A 3-vector as ``(x, y, z)`` with 4 decimals."""
+    return "(" + ", ".join(f"{float(c):.4f}" for c in v) + ")"
+
+
 def _runs(mask):
     """Contiguous runs of True in a (F,) bool array: list of (start, stop)."""
     m = np.concatenate([[False], np.asarray(mask, bool), [False]])
@@ -313,7 +318,7 @@ class PoseFit:
             lines.append(f"  not separable by this pose: {terms}")
         worst = sorted(self.residual.items(), key=lambda kv: -float(np.max(kv[1])))[:5]
         lines.append("  largest residuals (RMS deg, 3 components): "
-                     + "; ".join(f"{j} {np.array2string(r, precision=3)}" for j, r in worst))
+                     + "; ".join(f"{j} {_vec(r)}" for j, r in worst))
         if self.singular_frames:
             lines.append(f"  {self.singular_frames} frame(s) with a singular angle left out")
         lines.append(f"  ({u}; [k] = k-th angle of the joint's Euler sequence)")
@@ -963,9 +968,9 @@ class FunctionalCentre:
     def __str__(self) -> str:
         s = (f"{self.joint} functional centre in the {self.proximal} frame ({self.units or 'units'}), "
              f"{len(self.markers)} markers, {self.frames} frames:\n"
-             f"  sphere fit {np.array2string(self.sphere, precision=4)} (residual RMS {self.sphere_rms:.4f})")
+             f"  sphere fit {_vec(self.sphere)} (residual RMS {self.sphere_rms:.4f})")
         if self.score is not None:
-            s += f"\n  SCoRE      {np.array2string(self.score, precision=4)} (residual RMS {self.score_rms:.4f})"
+            s += f"\n  SCoRE      {_vec(self.score)} (residual RMS {self.score_rms:.4f})"
         return s
 
 
@@ -1300,7 +1305,7 @@ class SelfCalibration:
                          + ", ".join(f"{k} = {v:.4f}" for k, v in offs.items()))
             for j, r in self.centre_residual.items():
                 lines.append(f"    {j}: centre not representable by the script's offsets "
-                             f"{np.array2string(r, precision=4)}")
+                             f"{_vec(r)}")
         return "\n".join(lines)
 
 

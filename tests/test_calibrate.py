@@ -269,3 +269,48 @@ def test_fitted_script_replaces_values_and_keeps_comments(script, tmp_path):
     with pytest.raises(mt.DataError):
         C.write_fitted_script(src, s2, {"thigh": 16})
     assert mt.load_script(src).params["thigh"] == 15
+
+
+# --------------------------------------------------------------------------- command line
+
+
+def _cli(argv):
+    import argparse
+
+    from mocaptutor.calibrate_cli import add_calibrate_command
+
+    parser = argparse.ArgumentParser(prog="mocaptutor")
+    add_calibrate_command(parser.add_subparsers())
+    args = parser.parse_args(["calibrate"] + [str(a) for a in argv])
+    return args.handler(args)
+
+
+def test_cli_pose_and_self(tmp_path, capsys):
+    cal = tmp_path / "cal.c3d"
+    synth.save(synth.perform("calibration", seconds=0.1, rate=60.0), cal)
+    out = tmp_path / "fitted.mcs"
+    src = SCRIPTS / "full_body.mcs"
+    assert _cli([src, cal, "--known", "truth", "--free", "root_tilt", "shoulder_width", "torso",
+                 "--joints", *UPPER, "--param", "root_tilt=40", "--bounds", "shoulder_width=5:9", "-o", out]) == 0
+    fitted = mt.load_script(out)
+    assert fitted.params["root_tilt"] == pytest.approx(45, abs=1e-4)
+    assert fitted.params["torso"] == 16            # undetermined: not written
+    text = out.read_text()
+    assert "trial: cal.c3d" in text and "undetermined by this pose" in text and str(tmp_path) not in text
+    first = text
+    assert _cli([src, cal, "--known", "truth", "--free", "root_tilt", "shoulder_width", "torso",
+                 "--joints", *UPPER, "--param", "root_tilt=40", "--bounds", "shoulder_width=5:9", "-o", out]) == 0
+    assert out.read_text() == first                # reproducible: no date
+    with pytest.raises(mt.DataError):
+        _cli([out, cal, "--free", "root_tilt", "-o", out])
+    with pytest.raises(mt.ScriptError):
+        _cli([src, cal, "--free", "no_such", "-o", tmp_path / "x.mcs"])
+    rom = tmp_path / "rom.c3d"
+    synth.save(synth.perform("rom", seconds=2.0, rate=30.0, markers="both", seed=1), rom)
+    out2 = tmp_path / "self.mcs"
+    assert _cli([src, rom, "--method", "self", "--centre", "rhips=" + ",".join(THIGH["rhips"]),
+                 "--free", "hip_width", "thigh", "-o", out2]) == 0
+    p = mt.load_script(out2).params
+    assert p["hip_width"] == pytest.approx(6, abs=0.02) and p["thigh"] == pytest.approx(15, abs=0.02)
+    assert "functional centre" in out2.read_text()
+    assert "hip_width" in capsys.readouterr().out
