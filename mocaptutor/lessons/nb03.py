@@ -1,0 +1,65 @@
+"""Notebook 03, the hip (section 13.5.2): the script up to the right hip, and the checkers.
+
+The hip joint is placed at the root and moved along the root's own x axis by
+``hip_width`` (the chapter's 6 inches). The exercises are checked against the
+synthetic performer's true hip joint in the calibration pose.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from .nb02 import _number, calibration, run_on_calibration
+from . import correct, hint, wrong
+
+__all__ = ["HIP_SCRIPT", "calibration", "hip_error", "check_hip_width", "check_move_frame"]
+
+#: The root and the right hip, section 13.5.2, with the 45 and the 6 named.
+HIP_SCRIPT = """\
+units in
+param root_tilt 45        # LBAK above the back direction
+param hip_width 6         # hip joint from the root along the root's x (13.5.2)
+
+pass 1
+position root RHIP LHIP .5
+orient root RHIP x+ LBAK z+
+rotate root x+ root_tilt
+position rhips root RHIP 0
+move rhips hip_width 0 0
+
+joint root
+joint rhips root
+"""
+
+
+def hip_error(result, truth) -> np.ndarray:
+    """Distance of the script's ``rhips`` from the true right hip joint in each frame, shape (F,)."""
+    return np.linalg.norm(result.position("rhips") - truth.position("rhips"), axis=1)
+
+
+def check_hip_width(value):
+    """Exercise 1: the ``hip_width`` that puts ``rhips`` on the true hip joint (calibration pose)."""
+    if value is None:
+        return hint("try a few values with the slider or with mt.run(..., params={'hip_width': w}) "
+                    "and watch hip_error.")
+    v = _number(value)
+    if v is None:
+        return wrong(f"{value!r} is not a length in inches.")
+    err = float(np.mean(hip_error(run_on_calibration(HIP_SCRIPT, hip_width=v), calibration().truth)))
+    if err < 0.05:
+        return correct(f"hip_width = {v:g} in: rhips is {err:.3f} in from the true hip joint.")
+    return wrong(f"with hip_width = {v:g} in, rhips is {err:.2f} in from the true hip joint.")
+
+
+def check_move_frame(answer):
+    """Exercise 2: along the x axis of which marker's frame does ``move rhips hip_width 0 0`` go?"""
+    if answer is None:
+        return hint("answer with a marker name; which orientation did `position rhips root RHIP 0` give rhips?")
+    name = str(answer).strip()
+    r = run_on_calibration(HIP_SCRIPT)
+    if name == "root" and np.allclose(r.orientation("rhips"), r.orientation("root")):
+        return correct("rhips took the root's orientation from `position` (its marker2), so the "
+                       "6 inches are measured along the root's x, which turns with the pelvis.")
+    if name.upper() == "RHIP":
+        return wrong("RHIP is a real marker: it has no orientation of its own that could be used "
+                     "(and it is marker3 of the `position`, not marker2).")
+    return wrong(f"not {name!r}: `position` copies the orientation of its second argument.")

@@ -1,0 +1,96 @@
+"""Notebook 04, the knee (section 13.5.2): the planar-leg assumption, the script and the checkers.
+
+- :data:`KNEE_SCRIPT`: root, right hip and the pass-1 knee, with the chapter's -2 named
+  ``knee_shift``.
+- :func:`draw_leg_plane`: shade the plane of RHIP, RKNE and RANK in a figure made by
+  :func:`mocaptutor.widgets.plot_frame`.
+- :func:`knee_error`, :func:`check_knee_shift`, :func:`check_lateral_axis`.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from .nb02 import _number, calibration, run_on_calibration
+from .nb00 import axis_vector
+from . import correct, hint, wrong
+
+__all__ = ["KNEE_SCRIPT", "calibration", "LEG_MARKERS", "draw_leg_plane", "knee_error", "check_knee_shift",
+           "check_lateral_axis"]
+
+#: The root, the right hip and the right knee, section 13.5.2.
+KNEE_SCRIPT = """\
+units in
+param root_tilt 45
+param hip_width 6
+param knee_shift -2       # the knee joint from RKNE along the knee's x (13.5.2)
+
+pass 1
+position root RHIP LHIP .5
+orient root RHIP x+ LBAK z+
+rotate root x+ root_tilt
+position rhips root RHIP 0
+move rhips hip_width 0 0
+position rknee RKNE RANK 0
+orient rknee RANK Y- RHIP Z+
+move rknee knee_shift 0 0
+
+joint root
+joint rhips root
+joint rknee rhips
+"""
+
+#: The three markers whose plane stands in for the plane of the leg.
+LEG_MARKERS = ("RHIP", "RKNE", "RANK")
+
+
+def draw_leg_plane(fig, trial, frame=0, markers=LEG_MARKERS, color="#f0a030", alpha=0.35):
+    """Shade the triangle of ``markers`` at ``frame`` in the 3D axes of ``fig`` (from ``plot_frame``).
+
+    Returns the figure.
+    """
+    from mpl_toolkits.mplot3d.art3d import Poly3DCollection
+
+    from ..widgets.static import _lab_to_mpl
+
+    ax = fig.axes[0]
+    pts = np.array([trial.markers[m][frame] for m in markers], dtype=float)
+    tri = _lab_to_mpl(pts)
+    ax.add_collection3d(Poly3DCollection([tri], facecolors=color, edgecolors=color, alpha=alpha))
+    return fig
+
+
+def knee_error(result, truth) -> np.ndarray:
+    """Distance of the script's ``rknee`` from the true knee joint in each frame, shape (F,)."""
+    return np.linalg.norm(result.position("rknee") - truth.position("rknee"), axis=1)
+
+
+def check_knee_shift(value):
+    """Exercise 1: the ``knee_shift`` that puts ``rknee`` on the true knee joint (calibration pose)."""
+    if value is None:
+        return hint("the knee marker is on the outside of the knee; mind the sign.")
+    v = _number(value)
+    if v is None:
+        return wrong(f"{value!r} is not a length in inches.")
+    err = float(np.nanmean(knee_error(run_on_calibration(KNEE_SCRIPT, knee_shift=v),
+                                      calibration().truth)))
+    if err < 0.05:
+        return correct(f"knee_shift = {v:g} in: rknee is {err:.3f} in from the true knee joint.")
+    return wrong(f"with knee_shift = {v:g} in, rknee is {err:.2f} in from the true knee joint.")
+
+
+def check_lateral_axis(answer):
+    """Exercise 2: which signed axis of ``rknee`` points out of the leg plane to the performer's right?"""
+    if answer is None:
+        return hint("answer with an axis token of rknee's own frame, e.g. 'z-'.")
+    v = axis_vector(answer)
+    if v is None:
+        return wrong(f"{answer!r} is not an axis token (x+ x- y+ y- z+ z-).")
+    r = run_on_calibration(KNEE_SCRIPT)
+    right = r.orientation("root")[:, :, 0]                 # the pelvis's right, in the lab
+    knee_axes = r.orientation("rknee") @ v                 # that axis of rknee, in the lab
+    if np.nanmin(np.sum(knee_axes * right, axis=1)) > 0.9:
+        return correct("rknee's +x is normal to the leg plane and points outwards, so "
+                       "`move rknee -2 0 0` steps 2 in inwards, from the marker to the joint.")
+    if np.nanmax(np.sum(knee_axes * right, axis=1)) < -0.9:
+        return wrong("that axis is normal to the leg plane but points to the performer's left.")
+    return wrong("that axis lies (nearly) in the leg plane; the normal is the one not named in the orient.")

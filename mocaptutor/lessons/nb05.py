@@ -1,0 +1,75 @@
+"""Notebook 05, the ankle (section 13.5.2): the whole first pass of the right leg and the checkers."""
+from __future__ import annotations
+
+import numpy as np
+
+from .. import errors
+from .nb02 import _number, calibration, run_on_calibration
+from . import correct, hint, wrong
+
+__all__ = ["ANKLE_SCRIPT", "calibration", "ankle_error", "check_ankle_shift", "check_ankle_axis"]
+
+#: The first pass of the chapter's right leg (13.5.2), every number named.
+ANKLE_SCRIPT = """\
+units in
+param root_tilt 45
+param hip_width 6
+param knee_shift -2
+param ankle_shift -2      # the ankle joint from RANK along the ankle's x (13.5.2)
+
+pass 1
+position root RHIP LHIP .5
+orient root RHIP x+ LBAK z+
+rotate root x+ root_tilt
+position rhips root RHIP 0
+move rhips hip_width 0 0
+position rknee RKNE RANK 0
+orient rknee RANK Y- RHIP Z+
+move rknee knee_shift 0 0
+position rankle RANK RKNE 0
+orient rankle RKNE Y+ RHIP Z+
+move rankle ankle_shift 0 0
+
+joint root
+joint rhips root
+joint rknee rhips
+joint rankle rknee
+"""
+
+
+def ankle_error(result, truth) -> np.ndarray:
+    """Distance of the script's ``rankle`` from the true ankle joint in each frame, shape (F,)."""
+    return np.linalg.norm(result.position("rankle") - truth.position("rankle"), axis=1)
+
+
+def check_ankle_shift(value):
+    """Exercise 1: the ``ankle_shift`` that puts ``rankle`` on the true ankle joint (calibration pose)."""
+    if value is None:
+        return hint("like the knee: the ankle marker is on the outside of the ankle.")
+    v = _number(value)
+    if v is None:
+        return wrong(f"{value!r} is not a length in inches.")
+    err = float(np.nanmean(ankle_error(run_on_calibration(ANKLE_SCRIPT, ankle_shift=v),
+                                       calibration().truth)))
+    if err < 0.05:
+        return correct(f"ankle_shift = {v:g} in: rankle is {err:.3f} in from the true ankle joint.")
+    return wrong(f"with ankle_shift = {v:g} in, rankle is {err:.2f} in from the true ankle joint.")
+
+
+def check_ankle_axis(token):
+    """Exercise 2: the token in ``orient rankle RKNE ?? RHIP Z+`` that gives rankle rknee's frame."""
+    if token is None:
+        return hint("answer with an axis token as a string; from the ankle, where is RKNE?")
+    if not isinstance(token, str):
+        return wrong("answer with an axis token as a string, e.g. 'x+'.")
+    text = ANKLE_SCRIPT.replace("orient rankle RKNE Y+ RHIP Z+", f"orient rankle RKNE {token.strip()} RHIP Z+")
+    try:
+        r = run_on_calibration(text)
+    except errors.MocaptutorError as exc:
+        return wrong(f"that orient does not run: {exc}")
+    if np.allclose(r.orientation("rankle"), r.orientation("rknee"), atol=1e-6):
+        return correct("y+ at the ankle points at the knee marker, the same line as -y of the knee "
+                       "pointing at the ankle marker, and both z axes lean towards RHIP: the two "
+                       "frames are the same, both normal to one leg plane.")
+    return wrong(f"with {token.strip()!r} rankle's frame differs from rknee's: "
+                 "which of its axes should point up the shin?")
