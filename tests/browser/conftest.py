@@ -2,7 +2,7 @@
 
 - ``lab_server``: JupyterLab on a free loopback port, no token, in temporary
   HOME / Jupyter directories, with mocaptutor's settings override
-  (``jupyter-config/``) applied and the repository on the kernel's path.
+  (``mocaptutor/jupyter-config/``) applied and the repository on the kernel's path.
 - ``chromium``: Debian's ``chromium`` launched through Playwright with the flags
   that give software WebGL (SwiftShader).
 - ``lab_page``: a fresh page; ``open_notebook`` opens a notebook with ``?reset``.
@@ -92,7 +92,7 @@ def _start_server(tmp_path_factory, app):
     for d in (home, cfg, data, runtime, root):
         d.mkdir()
     # the settings override, as `pip install mocaptutor` puts it under <prefix>/etc/jupyter
-    shutil.copytree(REPO / "jupyter-config" / "labconfig", cfg / "labconfig")
+    shutil.copytree(REPO / "mocaptutor" / "jupyter-config" / "labconfig", cfg / "labconfig")
     for name in NOTEBOOK_FILES:
         shutil.copy(HERE / name, root / name)
     for name in NOTEBOOK_DIRS:
