@@ -23,7 +23,7 @@ from .runner import Result, SingularReport, Step, run
 __version__ = "0.1.0"
 
 _LAZY_MODULES = ("synth", "io", "calibrate", "widgets", "measure", "skeleton", "frames", "angles",
-                 "singular", "lessons")
+                 "singular", "lessons", "paths")
 _LAZY_NAMES = {"read_c3d": "io", "write_c3d": "io", "write_bvh": "io", "write_csv": "io",
                "write_trial": "io", "write_result": "io"}
 
