@@ -381,27 +381,26 @@ def main(argv=None) -> int:
     except KeyboardInterrupt:
         _error("interrupted")
         return 130
-    except UsageError as exc:
-        _error(str(exc))
-        code = USAGE
-    except ScriptError as exc:  # also SingularError
-        _error(str(exc))
-        code = USAGE
-    except DataError as exc:
-        _error(str(exc))
-        code = DATA
-    except OSError as exc:
-        where = f"{exc.filename}: " if getattr(exc, "filename", None) else ""
-        _error(f"{where}{exc.strerror or exc}")
-        code = DATA
-    except Exception as exc:  # a bug: say so in one line
-        _error(f"internal error: {type(exc).__name__}: {exc} (rerun with --debug for the traceback)")
-        code = INTERNAL
-    if args.debug:
-        import traceback
+    except Exception as exc:
+        code, msg = _classify(exc)
+        _error(msg)
+        if getattr(args, "debug", False):
+            import traceback
 
-        traceback.print_exc()
-    return code
+            traceback.print_exception(exc)
+        return code
+
+
+def _classify(exc: BaseException):
+    """Exit status and one-line message of an exception."""
+    if isinstance(exc, (UsageError, ScriptError)):  # ScriptError includes SingularError
+        return USAGE, str(exc)
+    if isinstance(exc, DataError):
+        return DATA, str(exc)
+    if isinstance(exc, OSError):
+        where = f"{exc.filename}: " if getattr(exc, "filename", None) else ""
+        return DATA, f"{where}{exc.strerror or exc}"
+    return INTERNAL, f"internal error: {type(exc).__name__}: {exc} (rerun with --debug for the traceback)"
 
 
 if __name__ == "__main__":  # pragma: no cover

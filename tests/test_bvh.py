@@ -140,7 +140,7 @@ def test_fill_report_raises_with_frames(walk_result, tmp_path):
     with pytest.raises(DataError, match=r"3 frame\(s\)") as e:
         write_bvh(holed, tmp_path / "x.bvh", fill="report")
     ff = walk_result.trial.first_frame
-    assert f"{10 + ff}, {11 + ff}, {50 + ff}" in str(e.value)
+    assert f"{10 + ff}-{11 + ff}, {50 + ff}" in str(e.value)
     assert not (tmp_path / "x.bvh").exists()
 
 

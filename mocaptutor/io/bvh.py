@@ -44,10 +44,19 @@ UP = {
 
 
 def _frames_text(frames) -> str:
-    frames = np.asarray(frames)
-    if len(frames) > 12:
-        return ", ".join(str(int(f)) for f in frames[:12]) + f", ... ({len(frames)} frames)"
-    return ", ".join(str(int(f)) for f in frames)
+    """Frame numbers as compact ranges: ``[3, 4, 5, 9]`` -> ``'3-5, 9'``."""
+    frames = sorted(int(f) for f in frames)
+    parts = []
+    i = 0
+    while i < len(frames):
+        j = i
+        while j + 1 < len(frames) and frames[j + 1] == frames[j] + 1:
+            j += 1
+        parts.append(str(frames[i]) if i == j else f"{frames[i]}-{frames[j]}")
+        i = j + 1
+    if len(parts) > 10:
+        parts = parts[:10] + [f"... ({len(frames)} frames)"]
+    return ", ".join(parts)
 
 
 def _check_order(order: str) -> str:
@@ -106,7 +115,7 @@ def bvh_motion(result, order="ZXY", scale=1.0, up="y", fill="hold"):
         first = result.trial.first_frame
         raise DataError(
             f"the pose is undefined (singular or missing joint) in {len(bad)} frame(s): "
-            f"{_frames_text(bad + first)} (C3D frame numbers); choose fill='hold' or 'interpolate'"
+            f"{_frames_text(bad + first)} (C3D frame numbers); fill them with 'hold' or 'interpolate'"
         )
 
     rots = {}

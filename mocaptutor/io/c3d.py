@@ -578,7 +578,9 @@ def _ezc3d_from_points(
     c["parameters"]["POINT"]["RATE"]["value"] = [float(rate)]
     c["parameters"]["POINT"]["LABELS"]["value"] = tuple(prefix + n for n in names)
     descriptions = descriptions or {}
-    c["parameters"]["POINT"]["DESCRIPTIONS"]["value"] = tuple(descriptions.get(n, "") for n in names)
+    if len(names) <= 255:
+        # ezc3d 1.7 writes a broken file when more than 255 points have descriptions
+        c["parameters"]["POINT"]["DESCRIPTIONS"]["value"] = tuple(descriptions.get(n, "") for n in names)
     c["data"]["points"] = data
     c["header"]["points"]["first_frame"] = max(int(first_frame) - 1, 0)
     _set_param(c, "POINT", "UNITS", [units])

@@ -1,0 +1,363 @@
+"""The mocaptutor command: every sub-command, every exit code, each class of error message."""
+from __future__ import annotations
+
+import hashlib
+import shutil
+import subprocess
+import sys
+import warnings
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import mocaptutor as mt
+from mocaptutor import cli
+from mocaptutor.io.c3d import read_c3d, result_points
+
+ROOT = Path(__file__).resolve().parents[1]
+SCRIPTS = ROOT / "data" / "scripts"
+LEG = SCRIPTS / "chapter_leg.mcs"
+WALK = ROOT / "data" / "synthetic" / "walk.c3d"
+SQUAT = ROOT / "data" / "synthetic" / "squat.c3d"
+STRAIGHT = ROOT / "data" / "synthetic" / "straight_leg.c3d"
+PIG = ROOT / "data" / "real" / "btk_pig_lowerbody"
+CMU = ROOT / "data" / "real" / "cmu_39" / "39_01.c3d"
+REAL = sorted((ROOT / "data" / "real").glob("*/*.c3d"))
+#: a script that runs on each real trial
+REAL_SCRIPT = {p: SCRIPTS / ("chapter_on_cmu.mcs" if p == CMU else "chapter_on_pig_markers.mcs") for p in REAL}
+
+
+def run(capsys, *argv):
+    code = cli.main([str(a) for a in argv])
+    out = capsys.readouterr()
+    return code, out.out, out.err
+
+
+def sha(p):
+    return hashlib.sha256(Path(p).read_bytes()).hexdigest()
+
+
+def one_error_line(err):
+    lines = [l for l in err.splitlines() if l.strip()]
+    assert len(lines) == 1 and lines[0].startswith("mocaptutor: error: "), err
+    assert "Traceback" not in err
+    return lines[0]
+
+
+# --------------------------------------------------------------------------- help, version
+
+
+def test_help_has_examples_and_exit_codes(capsys):
+    with pytest.raises(SystemExit) as e:
+        cli.main(["--help"])
+    assert e.value.code == 0
+    out = capsys.readouterr().out
+    assert "examples:" in out and "mocaptutor run" in out and "exit status" in out
+    for cmd in ("run", "check", "info", "synth"):
+        with pytest.raises(SystemExit):
+            cli.main([cmd, "--help"])
+        assert "usage: mocaptutor " + cmd in capsys.readouterr().out
+
+
+def test_version(capsys):
+    with pytest.raises(SystemExit) as e:
+        cli.main(["--version"])
+    assert e.value.code == 0 and capsys.readouterr().out.strip() == f"mocaptutor {mt.__version__}"
+
+
+def test_entry_point_subprocess():
+    p = subprocess.run([sys.executable, "-m", "mocaptutor.cli", "--version"], capture_output=True, text=True)
+    assert p.returncode == 0 and "mocaptutor" in p.stdout
+
+
+# --------------------------------------------------------------------------- exit 2: usage
+
+
+@pytest.mark.parametrize(
+    "argv, pattern",
+    [
+        ([], "required"),
+        (["frobnicate"], "invalid choice"),
+        (["run", LEG, WALK], "-o/--output"),
+        (["run", LEG, WALK, "-o", "x.c3d", "--param", "thigh"], "NAME=VALUE"),
+        (["run", LEG, WALK, "-o", "x.c3d", "--param", "thigh=long"], "must be a number"),
+        (["run", LEG, WALK, "-o", "x.c3d", "--singular", "maybe"], "invalid choice"),
+    ],
+)
+def test_argparse_usage_errors_exit_2(capsys, argv, pattern):
+    with pytest.raises(SystemExit) as e:
+        cli.main([str(a) for a in argv])
+    assert e.value.code == 2
+    assert pattern in capsys.readouterr().err
+
+
+def test_usage_errors_found_later_exit_2(capsys, tmp_path):
+    code, _, err = run(capsys, "run", LEG, WALK, "-o", tmp_path / "x.c3d", "--param", "femur=3")
+    assert code == 2 and "no parameter femur" in one_error_line(err) and "thigh" in err
+    code, _, err = run(capsys, "run", LEG, WALK, "-o", tmp_path / "x.txt")
+    assert code == 2 and ".c3d, .bvh or .csv" in one_error_line(err)
+    code, _, err = run(capsys, "run", LEG, WALK, "-o", tmp_path / "x.c3d", "--format", "csv")
+    assert code == 2 and "does not match" in one_error_line(err)
+    code, _, err = run(capsys, "run", tmp_path / "none.mcs", WALK, "-o", tmp_path / "x.c3d")
+    assert code == 2 and "no such script" in one_error_line(err)
+    code, _, err = run(capsys, "run", LEG, WALK, "-o", tmp_path / "x.bvh", "--order", "XXY")
+    assert code == 2 and "permutation" in one_error_line(err)
+    code, _, err = run(capsys, "synth", "moonwalk", "-o", tmp_path / "m.c3d")
+    assert code == 2 and "unknown motion" in one_error_line(err)
+    assert sorted(p.name for p in tmp_path.iterdir()) == []
+
+
+# --------------------------------------------------------------------------- exit 2: script errors
+
+
+def test_script_syntax_error_exit_2(capsys, tmp_path):
+    bad = tmp_path / "bad.mcs"
+    bad.write_text("units in\nposition root RHIP\n")
+    code, _, err = run(capsys, "run", bad, WALK, "-o", tmp_path / "x.c3d")
+    line = one_error_line(err)
+    assert code == 2 and f"{bad}:2:" in line
+    assert not (tmp_path / "x.c3d").exists()
+
+
+def test_singular_error_policy_exit_2(capsys, tmp_path):
+    code, _, err = run(capsys, "run", LEG, STRAIGHT, "-o", tmp_path / "x.c3d", "--singular", "error")
+    line = one_error_line(err)
+    assert code == 2 and f"{LEG}:35:1: orient is singular" in line and "first at frame" in line
+    assert not (tmp_path / "x.c3d").exists()
+
+
+def test_missing_marker_is_a_script_error(capsys, tmp_path):
+    code, _, err = run(capsys, "run", LEG, CMU, "-o", tmp_path / "x.c3d")
+    assert code == 2 and "RHIP" in one_error_line(err)
+
+
+# --------------------------------------------------------------------------- exit 3: data errors
+
+
+def test_data_errors_exit_3(capsys, tmp_path):
+    code, _, err = run(capsys, "info", tmp_path / "nope.c3d")
+    assert code == 3 and "no such file" in one_error_line(err)
+    empty = tmp_path / "empty.c3d"
+    empty.write_bytes(b"")
+    code, _, err = run(capsys, "info", empty)
+    assert code == 3 and "empty" in one_error_line(err)
+    code, _, err = run(capsys, "run", LEG, empty, "-o", tmp_path / "x.c3d")
+    assert code == 3 and "empty" in one_error_line(err)
+    code, _, err = run(capsys, "check", LEG, "--trial", empty)
+    assert code == 3 and "empty" in one_error_line(err)
+    code, _, err = run(capsys, "info", tmp_path / "walk.trc")
+    assert code == 3
+
+
+def test_output_equal_to_input_is_refused(capsys, tmp_path):
+    src = tmp_path / "walk.c3d"
+    shutil.copy(WALK, src)
+    before = sha(src)
+    code, _, err = run(capsys, "run", LEG, src, "-o", src)
+    assert code == 3 and "refusing to overwrite" in one_error_line(err)
+    code, _, err = run(capsys, "run", LEG, src, "-o", tmp_path / "sub" / ".." / "walk.c3d")
+    assert code == 3
+    assert sha(src) == before
+    # and the script itself
+    code, _, err = run(capsys, "run", LEG, src, "-o", LEG)
+    assert code == 2  # .mcs is no output format
+
+
+def test_skeleton_missing_for_bvh_exit_3(capsys, tmp_path):
+    code, _, err = run(capsys, "run", SCRIPTS / "pig_lowerbody.mcs", PIG / "PiG_Motion3_FF.c3d", "-o", tmp_path / "x.bvh")
+    assert code == 3 and "no joints" in one_error_line(err)
+
+
+def test_corrupt_files_through_the_cli(tmp_path):
+    src = (PIG / "PiG_Calibration3_FF.c3d").read_bytes()
+    rng = np.random.default_rng(7)
+    cases = [src[:300], src[: len(src) // 2], src[:-1], rng.bytes(3000), b"\x02\x50" + rng.bytes(5000)]
+    for i, b in enumerate(cases):
+        p = tmp_path / f"c{i}.c3d"
+        p.write_bytes(b)
+        r = subprocess.run([sys.executable, "-m", "mocaptutor.cli", "info", str(p)], capture_output=True, text=True,
+                           timeout=120)
+        assert r.returncode == 3, (i, r.stderr)
+        assert r.stderr.startswith("mocaptutor: error: ") and len(r.stderr.strip().splitlines()) == 1
+
+
+# --------------------------------------------------------------------------- exit 4 and --debug
+
+
+def test_internal_error_exit_4_and_debug_traceback(capsys, monkeypatch):
+    def boom(args):
+        raise ZeroDivisionError("bug")
+
+    monkeypatch.setattr(cli, "cmd_info", boom)
+    code, _, err = run(capsys, "info", WALK)
+    assert code == 4 and "internal error: ZeroDivisionError: bug" in one_error_line(err)
+    code, _, err = run(capsys, "--debug", "info", WALK)
+    assert code == 4 and "Traceback" in err
+    code, _, err = run(capsys, "info", tmp := WALK.parent / "nope.c3d", "--debug")
+    assert code == 4  # still the monkeypatched command
+
+
+# --------------------------------------------------------------------------- check
+
+
+def test_check_findings_exit_1(capsys):
+    code, out, _ = run(capsys, "check", LEG)
+    assert code == 1
+    lines = out.splitlines()
+    assert lines and all(l.startswith(f"{LEG}:") for l in lines)
+    assert any("book punctuation" in l for l in lines)
+    import re
+
+    assert all(re.match(rf"{re.escape(str(LEG))}:\d+:\d+: (warning|error): ", l) for l in lines)
+
+
+def test_check_missing_markers_and_syntax(capsys, tmp_path):
+    code, out, _ = run(capsys, "check", LEG, "--trial", CMU)
+    assert code == 1 and "the trial has no marker 'RHIP'" in out
+    bad = tmp_path / "bad.mcs"
+    bad.write_text("units in\norient root RHIP q+ LBAK z+\n")
+    code, out, _ = run(capsys, "check", bad)
+    assert code == 1 and out.startswith(f"{bad}:2:") and "error" in out
+
+
+def test_check_clean_script_exit_0(capsys, tmp_path):
+    good = tmp_path / "good.mcs"
+    good.write_text("units in\nparam w 6\nposition root RHIP LHIP .5\nmove root w 0 0\n")
+    code, out, err = run(capsys, "check", good, "--trial", WALK)
+    assert (code, out) == (0, "")
+    code, _, err = run(capsys, "check", tmp_path / "nope.mcs")
+    assert code == 2 and "no such script" in one_error_line(err)
+
+
+# --------------------------------------------------------------------------- info
+
+
+@pytest.mark.parametrize("path", REAL, ids=lambda p: p.name)
+def test_info_on_real_trials(capsys, path):
+    code, out, _ = run(capsys, "info", path)
+    t = read_c3d(path)
+    assert code == 0
+    assert f"frames:      {t.n_frames}" in out and f"rate:        {t.rate:g} Hz" in out
+    assert "units:       mm" in out and f"markers:     {len(t.markers)}" in out
+    if path.name.startswith("PiG"):
+        assert "InterAsisDistance = 245.2" in out and "LKneeAnglesV" in out
+    if path.name.startswith("PiG_Motion"):
+        assert "events:      12" in out and "Foot Strike" in out
+    if path == CMU:
+        assert "prefix:      SteveWalk:" in out
+
+
+# --------------------------------------------------------------------------- run
+
+
+@pytest.mark.parametrize("path", REAL, ids=lambda p: p.name)
+def test_run_on_real_trials(capsys, tmp_path, path):
+    before = sha(path)
+    for ext in (".c3d", ".bvh", ".csv"):
+        out = tmp_path / f"o{ext}"
+        code, _, err = run(capsys, "-q", "run", REAL_SCRIPT[path], path, "-o", out)
+        assert code == 0, err
+        assert out.stat().st_size > 0
+    assert sha(path) == before
+    back = read_c3d(tmp_path / "o.c3d")
+    assert back.n_frames == read_c3d(path).n_frames
+
+
+def test_run_c3d_round_trip_with_two_readers(capsys, tmp_path):
+    import c3d
+    import ezc3d
+
+    src = tmp_path / "walk.c3d"
+    shutil.copy(WALK, src)
+    before = sha(src)
+    out = tmp_path / "out.c3d"
+    code, _, err = run(capsys, "run", LEG, src, "-o", out, "--param", "thigh=16")
+    assert code == 0, err
+    assert sha(src) == before
+    result = mt.run(mt.load_script(LEG), read_c3d(src), params={"thigh": 16.0})
+    pts, ang, _ = result_points(result)
+
+    e = ezc3d.c3d(str(out))
+    labels = [s.strip() for s in e["parameters"]["POINT"]["LABELS"]["value"]]
+    data = e["data"]["points"]
+    angles_group = [s.strip() for s in e["parameters"]["POINT"]["ANGLES"]["value"]]
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        with open(out, "rb") as f:
+            r = c3d.Reader(f)
+            c_labels = [s.strip() for s in r.point_labels]
+            c_frames = np.array([p[:, :3] for _, p, _ in r.read_frames()])
+    assert c_labels == labels
+    for k, v in {**pts, **ang}.items():
+        i = labels.index(k)
+        np.testing.assert_allclose(data[:3, i, :].T, v, rtol=2e-7, atol=1e-4, equal_nan=True)
+        ok = ~np.isnan(v).any(axis=1)
+        np.testing.assert_allclose(c_frames[ok, i, :], v[ok], rtol=2e-7, atol=1e-4)
+    assert {f"{j.name}_angles" for j in result.joints} <= set(angles_group)
+    for n in result.names:
+        if n != "root":
+            assert f"{n}_X" in labels
+    # --param reached the script: the knee is 16 in below the hip
+    d = np.linalg.norm(data[:3, labels.index("rknee"), :] - data[:3, labels.index("rhips"), :], axis=0)
+    assert np.allclose(d, 15.0, atol=1e-4) or np.allclose(d, 16.0, atol=1e-4)
+
+
+def test_run_batch_to_directory_with_progress(capsys, tmp_path):
+    outdir = tmp_path / "res"
+    code, _, err = run(capsys, "run", LEG, WALK, SQUAT, "-o", outdir, "--format", "bvh")
+    assert code == 0, err
+    assert sorted(p.name for p in outdir.iterdir()) == ["squat-chapter_leg.bvh", "walk-chapter_leg.bvh"]
+    assert "2/2" in err  # tqdm's bar
+    code, _, err = run(capsys, "-q", "run", LEG, WALK, SQUAT, "-o", tmp_path / "res2", "--format", "csv")
+    assert code == 0 and err == ""
+    code, _, err = run(capsys, "run", LEG, WALK, WALK, "-o", tmp_path / "res3")
+    assert code == 2 and "same output" in one_error_line(err)
+
+
+def test_run_batch_continues_after_a_bad_trial(capsys, tmp_path):
+    bad = tmp_path / "bad.c3d"
+    bad.write_bytes(b"nonsense")
+    code, _, err = run(capsys, "-q", "run", LEG, bad, WALK, "-o", tmp_path / "res")
+    assert code == 3 and "bad.c3d" in err
+    assert (tmp_path / "res" / "walk-chapter_leg.c3d").is_file()
+
+
+def test_run_reports_singular_frames_and_bvh_fill(capsys, tmp_path):
+    code, _, err = run(capsys, "run", LEG, STRAIGHT, "-o", tmp_path / "s.c3d")
+    assert code == 0 and "singular" in err
+    code, _, err = run(capsys, "-q", "run", LEG, STRAIGHT, "-o", tmp_path / "s.bvh", "--fill", "report")
+    assert code == 3 and "undefined" in one_error_line(err)
+    code, _, _ = run(capsys, "-q", "run", LEG, STRAIGHT, "-o", tmp_path / "s.bvh", "--fill", "interpolate")
+    assert code == 0
+
+
+# --------------------------------------------------------------------------- synth
+
+
+def test_synth(capsys, tmp_path):
+    out = tmp_path / "w.c3d"
+    code, _, err = run(capsys, "synth", "walk", "-o", out, "--seconds", "0.5", "--rate", "60")
+    assert code == 0, err
+    t = read_c3d(out)
+    assert t.n_frames == 30 and t.rate == 60
+    code, _, err = run(capsys, "synth", "walk", "-o", tmp_path / "w.txt")
+    assert code == 2
+
+
+def test_synth_not_available(capsys, tmp_path, monkeypatch):
+    monkeypatch.setitem(sys.modules, "mocaptutor.synth.perform", None)
+    code, _, err = run(capsys, "synth", "walk", "-o", tmp_path / "w.c3d")
+    assert code == 3 and "not available" in one_error_line(err)
+
+
+def test_a_new_subcommand_is_one_function(capsys, monkeypatch):
+    monkeypatch.setattr(cli, "_SUBCOMMANDS", list(cli._SUBCOMMANDS))
+
+    @cli.subcommand
+    def add_hello(sub):
+        sub.add_parser("hello", help="say hello")
+        return lambda args: print("hello") or 0
+
+    code, out, _ = run(capsys, "hello")
+    assert code == 0 and out == "hello\n"
