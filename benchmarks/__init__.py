@@ -1,0 +1,1 @@
+"""Speed and memory benchmarks of mocaptutor: ``python -m benchmarks --help``."""
