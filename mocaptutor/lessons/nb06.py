@@ -3,12 +3,8 @@ from __future__ import annotations
 
 import re
 from functools import lru_cache
-from pathlib import Path
-
+from ..paths import script_path
 from . import correct, hint, wrong
-
-DATA = Path(__file__).resolve().parents[2] / "data"
-SCRIPTS = DATA / "scripts"
 
 #: The straight-leg trial of the notebook: 2 s at 60 Hz, noise-free, seed 0.
 TRIAL = dict(motion="straight_leg", seconds=2.0, rate=60.0, seed=0)
@@ -25,7 +21,7 @@ def straight_leg():
 
 def script_text(name="full_body.mcs") -> str:
     """The text of a bundled script."""
-    return (SCRIPTS / name).read_text()
+    return script_path(name).read_text()
 
 
 def without_fallbacks(text: str) -> str:

@@ -2,13 +2,10 @@
 from __future__ import annotations
 
 from functools import lru_cache
-from pathlib import Path
-
 import numpy as np
 
+from ..paths import script_path
 from . import correct, hint, wrong
-
-SCRIPTS = Path(__file__).resolve().parents[2] / "data" / "scripts"
 
 #: The chapter's knee line of pass 2, and the same line with the sign of Z the first pass uses.
 PASS2_KNEE = "orient rknee rankle Y- rhips Z-"
@@ -28,7 +25,7 @@ def chapter_script():
     """data/scripts/chapter_leg.mcs, parsed."""
     import mocaptutor as mt
 
-    return mt.load_script(SCRIPTS / "chapter_leg.mcs")
+    return mt.load_script(script_path("chapter_leg.mcs"))
 
 
 def with_zplus(script):

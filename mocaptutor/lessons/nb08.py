@@ -2,13 +2,10 @@
 from __future__ import annotations
 
 from functools import lru_cache
-from pathlib import Path
-
 import numpy as np
 
+from ..paths import script_path
 from . import correct, hint, wrong
-
-SCRIPTS = Path(__file__).resolve().parents[2] / "data" / "scripts"
 
 
 @lru_cache(maxsize=1)
@@ -24,7 +21,7 @@ def full_body():
     """data/scripts/full_body.mcs, parsed."""
     import mocaptutor as mt
 
-    return mt.load_script(SCRIPTS / "full_body.mcs")
+    return mt.load_script(script_path("full_body.mcs"))
 
 
 def gimbal_ramp(n=61):

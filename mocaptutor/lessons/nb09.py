@@ -2,13 +2,10 @@
 from __future__ import annotations
 
 from functools import lru_cache
-from pathlib import Path
-
 import numpy as np
 
+from ..paths import script_path
 from . import correct, hint, wrong
-
-SCRIPTS = Path(__file__).resolve().parents[2] / "data" / "scripts"
 
 #: The parameters the notebook starts off (the performer's values: 45, 2, 2, 6).
 START = {"root_tilt": 35.0, "knee_offset": 3.0, "ankle_offset": 1.2, "hip_width": 5.0}
@@ -22,7 +19,7 @@ def full_body():
     """data/scripts/full_body.mcs, parsed."""
     import mocaptutor as mt
 
-    return mt.load_script(SCRIPTS / "full_body.mcs")
+    return mt.load_script(script_path("full_body.mcs"))
 
 
 @lru_cache(maxsize=1)

@@ -2,25 +2,22 @@
 from __future__ import annotations
 
 from functools import lru_cache
-from pathlib import Path
-
 import numpy as np
 
+from ..paths import real_path, script_path
 from . import correct, hint, wrong
 
-DATA = Path(__file__).resolve().parents[2] / "data"
-SCRIPTS = DATA / "scripts"
-PIG = DATA / "real" / "btk_pig_lowerbody"
-MOTION = PIG / "PiG_Motion3_FF.c3d"
-STATIC = PIG / "PiG_Calibration3_FF.c3d"
+#: The Vicon trials (BTKData, Plug-in Gait lower body, FlatFoot on): a walk and a standing trial.
+MOTION = ("btk_pig_lowerbody", "PiG_Motion3_FF.c3d")
+STATIC = ("btk_pig_lowerbody", "PiG_Calibration3_FF.c3d")
 
 
 @lru_cache(maxsize=2)
-def read(path):
-    """A C3D trial (read once per session)."""
+def read(where):
+    """A C3D trial under data/real/, given as (folder, file name); read once per session."""
     from mocaptutor.io import read_c3d
 
-    return read_c3d(path)
+    return read_c3d(real_path(*where))
 
 
 @lru_cache(maxsize=2)
@@ -28,7 +25,7 @@ def script(name):
     """A bundled script, parsed: ``"chapter_on_pig_markers.mcs"`` or ``"pig_lowerbody.mcs"``."""
     import mocaptutor as mt
 
-    return mt.load_script(SCRIPTS / name)
+    return mt.load_script(script_path(name))
 
 
 def chapter_params() -> dict:

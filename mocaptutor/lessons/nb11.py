@@ -2,13 +2,10 @@
 from __future__ import annotations
 
 from functools import lru_cache
-from pathlib import Path
-
 import numpy as np
 
+from ..paths import script_path
 from . import correct, hint, wrong
-
-SCRIPTS = Path(__file__).resolve().parents[2] / "data" / "scripts"
 
 #: Joints shown in the locality and feed-forward tables.
 JOINTS = ["root", "rhips", "rknee", "rankle", "lhips", "lknee", "lankle", "spine", "rshoulder"]
@@ -27,7 +24,7 @@ def full_body():
     """data/scripts/full_body.mcs, parsed."""
     import mocaptutor as mt
 
-    return mt.load_script(SCRIPTS / "full_body.mcs")
+    return mt.load_script(script_path("full_body.mcs"))
 
 
 @lru_cache(maxsize=8)
