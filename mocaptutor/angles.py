@@ -131,7 +131,7 @@ def _intrinsic(R: np.ndarray, seq: str):
             k = k3
             eps = 1.0 if (j - i) % 3 == 1 else -1.0  # parity of (i, j, k)
             # atan2 rather than asin keeps the middle angle accurate near +-90 degrees
-            cb = np.hypot(R[:, i, i], R[:, i, j])
+            cb = np.sqrt(R[:, i, i] ** 2 + R[:, i, j] ** 2)
             b = np.arctan2(eps * R[:, i, k], cb)
             a = np.arctan2(-eps * R[:, j, k], R[:, k, k])
             c = np.arctan2(-eps * R[:, i, j], R[:, i, i])
@@ -145,7 +145,7 @@ def _intrinsic(R: np.ndarray, seq: str):
         else:  # proper Euler: first axis = third axis
             k = 3 - i - j
             eps = 1.0 if (j - i) % 3 == 1 else -1.0
-            sb = np.hypot(R[:, i, j], R[:, i, k])
+            sb = np.sqrt(R[:, i, j] ** 2 + R[:, i, k] ** 2)
             b = np.arctan2(sb, R[:, i, i])
             a = np.arctan2(R[:, j, i], -eps * R[:, k, i])
             c = np.arctan2(R[:, i, j], eps * R[:, i, k])
@@ -176,9 +176,20 @@ def unwrap_degrees(angles: np.ndarray) -> np.ndarray:
     for n in range(cols.shape[1]):
         col = cols[:, n]
         ok = np.isfinite(col)
-        if ok.sum() > 1:
-            col[ok] = np.unwrap(col[ok], period=360.0)
+        if ok.all():
+            col[:] = _unwrap(col)
+        elif ok.sum() > 1:
+            col[ok] = _unwrap(col[ok])
     return a
+
+
+def _unwrap(col):
+    """Add the multiple of 360 to each sample that brings it nearest to the one before."""
+    turns = np.round(np.diff(col) / 360.0)
+    np.cumsum(turns, out=turns)
+    out = col.copy()
+    out[1:] -= 360.0 * turns
+    return out
 
 
 def relative_orientation(R_parent: np.ndarray, R_child: np.ndarray) -> np.ndarray:
@@ -192,7 +203,8 @@ def relative_orientation(R_parent: np.ndarray, R_child: np.ndarray) -> np.ndarra
     -------
     array, shape (F, 3, 3)
     """
-    return np.matmul(np.swapaxes(R_parent, -1, -2), R_child)
+    # written as a sum over the shared index: fast for column-major stacks, where matmul is not
+    return np.einsum("...ji,...jk->...ik", R_parent, R_child)
 
 
 def joint_angles(R_child, seq: str = "ZXY", R_parent=None, continuous: bool = True):

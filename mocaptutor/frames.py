@@ -116,9 +116,14 @@ def position(p2: np.ndarray, R2: np.ndarray, p3: np.ndarray, t: float):
     p1 : array, shape (F, 3)
     R1 : array, shape (F, 3, 3)
         ``R2`` itself (not a copy).
+
+    With t = 0 (or 1) p1 *is* the array p2 (or p3): no operation changes its
+    inputs, so sharing is safe and saves a copy.
     """
     if t == 0.0:
-        p1 = np.array(p2, order="F", copy=True)
+        p1 = p2
+    elif t == 1.0:
+        p1 = p3
     else:
         p1 = p3 - p2
         p1 *= t
@@ -140,11 +145,17 @@ def move(p: np.ndarray, R: np.ndarray, offset) -> np.ndarray:
     p : array, shape (F, 3)
         p + R @ offset. The orientation does not change.
     """
-    out = np.array(p, order="F", copy=True)
+    out = None
     for axis, d in enumerate(offset):
         d = float(d)
         if d:
-            out += d * R[:, :, axis]
+            step = R[:, :, axis] * d
+            if out is None:
+                out = np.add(p, step, out=step)
+            else:
+                out += step
+    if out is None:  # move by zero: the same position
+        return p
     return out
 
 
@@ -177,8 +188,31 @@ def orient(p1, p2, a1: Axis, p3, a2: Axis, tol: float = 1e-3, hold=None):
     """
     if a1.index == a2.index:
         raise ValueError(f"orient needs two different axes, got {a1} and {a2}")
-    e1, e2, singular = orient_basis(p1, p2, p3, tol=tol, hold=hold)
-    return frame_from_axes(e1, a1, e2, a2), singular
+    R = np.empty(np.shape(p1)[:-1] + (3, 3), order="F")
+    e1, e2 = R[..., :, a1.index], R[..., :, a2.index]
+    _, _, singular = orient_basis(p1, p2, p3, tol=tol, hold=hold, out=(e1, e2))
+    complete_frame(R, a1, a2)
+    return R, singular
+
+
+def complete_frame(R: np.ndarray, a1: Axis, a2: Axis) -> np.ndarray:
+    """Finish a frame in place whose columns a1, a2 hold the unit directions e1, e2.
+
+    Applies the axes' signs and fills the third column by the right-hand rule
+    (see :func:`frame_from_axes`). Returns R.
+    """
+    i, j = a1.index, a2.index
+    ci, cj = R[..., :, i], R[..., :, j]
+    if a1.sign < 0:
+        np.negative(ci, out=ci)
+    if a2.sign < 0:
+        np.negative(cj, out=cj)
+    k = 3 - i - j
+    if (j - i) % 3 == 1:  # (i, j, k) cyclic: x y z, y z x, z x y
+        _cross(ci, cj, out=R[..., :, k])
+    else:
+        _cross(cj, ci, out=R[..., :, k])
+    return R
 
 
 def frame_from_axes(e1: np.ndarray, a1: Axis, e2: np.ndarray, a2: Axis) -> np.ndarray:
@@ -276,12 +310,13 @@ def chord(pj, pt, ps, delta: float):
 
 
 def _cross(a: np.ndarray, b: np.ndarray, out=None) -> np.ndarray:
-    """Cross product of (F, 3) arrays, written out (faster than np.cross for small rows)."""
+    """Cross product of (F, 3) arrays, written out (faster than np.cross on column-major rows)."""
     if out is None:
         out = np.empty(np.broadcast_shapes(a.shape, b.shape), order="F")
-    a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
-    b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
-    np.subtract(a1 * b2, a2 * b1, out=out[..., 0])
-    np.subtract(a2 * b0, a0 * b2, out=out[..., 1])
-    np.subtract(a0 * b1, a1 * b0, out=out[..., 2])
+    tmp = np.empty(out.shape[:-1])
+    for c in range(3):
+        i, j = (c + 1) % 3, (c + 2) % 3
+        np.multiply(a[..., i], b[..., j], out=out[..., c])
+        np.multiply(a[..., j], b[..., i], out=tmp)
+        out[..., c] -= tmp
     return out

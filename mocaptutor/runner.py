@@ -244,9 +244,7 @@ def run(script, trial: Trial, params: dict | None = None, engine: str = "vector"
 
 
 def _real(trial, name, F):
-    p = trial.markers[name]
-    if p.strides[0] != p.itemsize:  # keep each coordinate contiguous over frames (fast columns)
-        p = np.asfortranarray(p)
+    p = trial.markers[name]  # column-major already (see Trial)
     return _Marker(p, fr.identity(F), np.zeros(F, bool), name)
 
 
@@ -313,7 +311,9 @@ def _vector_command(script, trial, c, nums, policy, tol, ins):
         return p, j.R, j.s | t.s | sm.s | bad, bad, rep
     if isinstance(c, Orient):
         m1, m2, m3 = ins[:3]
-        e1, e2, sing = orient_basis(m1.p, m2.p, m3.p, tol=tol, hold=policy)
+        R = np.empty((F, 3, 3), order="F")
+        e1, e2 = R[:, :, c.a1.index], R[:, :, c.a2.index]  # built in place, in R's columns
+        e1, e2, sing = orient_basis(m1.p, m2.p, m3.p, tol=tol, hold=policy, out=(e1, e2))
         used_fb = None
         if sing.any():
             if policy == "error":
@@ -327,7 +327,7 @@ def _vector_command(script, trial, c, nums, policy, tol, ins):
                 e2[idx[ok]] = f2[ok]
                 used_fb = np.zeros(F, bool)
                 used_fb[idx[ok]] = True
-        R = fr.frame_from_axes(e1, c.a1, e2, c.a2)
+        fr.complete_frame(R, c.a1, c.a2)
         s = m1.s | m2.s | m3.s | sing
         if used_fb is not None:
             s = s | (used_fb & ins[3].s)

@@ -65,7 +65,7 @@ def singular_measure(p1: np.ndarray, p2: np.ndarray, p3: np.ndarray) -> np.ndarr
     return s
 
 
-def orient_basis(p1, p2, p3, tol: float = DEFAULT_TOL, hold=None):
+def orient_basis(p1, p2, p3, tol: float = DEFAULT_TOL, hold=None, out=None):
     """The two unit directions of an ``orient``, frame by frame, and its singular frames.
 
     e1 = unit(p2 - p1); e2 = unit part of (p3 - p1) orthogonal to e1.
@@ -80,6 +80,9 @@ def orient_basis(p1, p2, p3, tol: float = DEFAULT_TOL, hold=None):
         good frame's e2, made orthogonal to its own e1. Frames where p2
         coincides with p1 (no e1 at all) keep the whole last good frame. Frames
         before the first good frame stay NaN.
+    out : (array, array), optional
+        Two (F, 3) arrays to write e1 and e2 into (e.g. two columns of the
+        orientation being built), so that no extra copy is made.
 
     Returns
     -------
@@ -88,28 +91,38 @@ def orient_basis(p1, p2, p3, tol: float = DEFAULT_TOL, hold=None):
     singular : array of bool, shape (F,)
         Every frame that was singular (resolved or not).
     """
-    # Gram-Schmidt, one coordinate at a time and in place (the arrays are large; temporaries cost)
-    e1 = p2 - p1
-    e2 = p3 - p1
+    # Gram-Schmidt, one coordinate at a time and in place: the arrays are large, and every
+    # temporary costs memory traffic.
+    if out is None:
+        e1, e2 = p2 - p1, p3 - p1
+    else:
+        e1, e2 = out
+        np.subtract(p2, p1, out=e1)
+        np.subtract(p3, p1, out=e2)
     nu2 = _dot(e1, e1)
     nw2 = _dot(e2, e2)
     with np.errstate(invalid="ignore", divide="ignore"):
-        nu = np.sqrt(nu2)
-        e1 /= nu[:, None]  # e1 = unit(p2 - p1)
+        scratch = np.sqrt(nu2)
+        e1 /= scratch[:, None]  # e1 = unit(p2 - p1)
         d = _dot(e2, e1)
         for c in range(3):  # v = w - (w . e1) e1
-            e2[:, c] -= d * e1[:, c]
-        nv = np.sqrt(_dot(e2, e2))
-        # sine of the angle at p1 below tol, or a point on top of p1 (relative to the other's length)
-        singular = nv < tol * np.sqrt(nw2)
-        e2 /= nv[:, None]  # e2 = unit(v)
-        degenerate = np.minimum(nu2, nw2) <= 1e-24 * np.maximum(nu2, nw2)
+            np.multiply(d, e1[:, c], out=scratch)
+            e2[:, c] -= scratch
+        nv2 = _dot(e2, e2)
+        # the sine of the angle at p1 is |v| / |w|: below tol is singular
+        np.multiply(nw2, tol * tol, out=d)
+        singular = nv2 < d
+        np.sqrt(nv2, out=nv2)
+        e2 /= nv2[:, None]  # e2 = unit(v)
+        # a point on top of p1 (relative to the other one's distance)
+        np.minimum(nu2, nw2, out=d)
+        np.maximum(nu2, nw2, out=scratch)
+        scratch *= 1e-24
+        degenerate = d <= scratch
+    if not degenerate.any() and not singular.any():
+        return e1, e2, singular
     no_e1 = degenerate & (nu2 <= nw2)
     singular |= degenerate
-    if not singular.any():
-        return e1, e2, singular
-    e1 = e1.copy()
-    e2 = e2.copy()
     e1[no_e1] = np.nan
     e2[singular] = np.nan
     if hold == "hold":

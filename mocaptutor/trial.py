@@ -101,6 +101,9 @@ class Trial:
         n = None
         for name, arr in self.markers.items():
             a = np.asarray(arr, dtype=float)
+            if a.ndim == 2 and a.shape[0] > 1 and a.strides[0] != a.itemsize:
+                # one contiguous run of frames per coordinate: what the processor reads fastest
+                a = np.asfortranarray(a)
             if a.ndim != 2 or a.shape[1] != 3:
                 raise DataError(
                     f"{self._where()}: marker {name!r} must have shape (F, 3), got {a.shape}"
