@@ -31,6 +31,8 @@ EPILOG = textwrap.dedent(
       mocaptutor run data/scripts/chapter_leg.mcs data/synthetic/walk.c3d -o walk.c3d --param thigh=16
       mocaptutor run data/scripts/chapter_leg.mcs data/synthetic/*.c3d -o out/ --format csv
       mocaptutor synth walk -o walk.c3d --seconds 2 --noise-mm 1
+      mocaptutor calibrate data/scripts/full_body.mcs data/synthetic/calibration.c3d --known truth --free root_tilt hip_width knee_offset -o fitted.mcs
+      mocaptutor calibrate data/scripts/full_body.mcs data/synthetic/rom.c3d --method self -o fitted.mcs
 
     exit status: 0 ok, 1 check found something, 2 usage or script error,
     3 data error, 4 internal error (rerun with --debug)
@@ -327,6 +329,13 @@ def cmd_synth(args) -> int:
         save(perf, tmp)
     _say(args, f"{args.output}: {perf}")
     return OK
+
+
+# --------------------------------------------------------------------------- calibrate
+
+from .calibrate_cli import add_calibrate_command  # noqa: E402  (section 13.5.6)
+
+subcommand(add_calibrate_command)
 
 
 # --------------------------------------------------------------------------- main

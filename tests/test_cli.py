@@ -361,3 +361,21 @@ def test_a_new_subcommand_is_one_function(capsys, monkeypatch):
 
     code, out, _ = run(capsys, "hello")
     assert code == 0 and out == "hello\n"
+
+
+# --------------------------------------------------------------------------- calibrate
+
+
+def test_calibrate_command_writes_a_fitted_script(capsys, tmp_path):
+    cal = ROOT / "data" / "synthetic" / "calibration.c3d"
+    before = sha(cal)
+    out = tmp_path / "fitted.mcs"
+    code, so, se = run(capsys, "calibrate", SCRIPTS / "full_body.mcs", cal, "--known", "truth",
+                       "--free", "root_tilt", "knee_offset", "--param", "knee_offset=2.4", "-q", "-o", out)
+    assert code == 0, se
+    fitted = mt.load_script(out)
+    assert abs(fitted.params["knee_offset"] - 2.0) < 1e-3 and abs(fitted.params["root_tilt"] - 45) < 1e-2
+    assert "calibration" in out.read_text().splitlines()[0]
+    assert sha(cal) == before
+    code, so, se = run(capsys, "calibrate", out, cal, "--free", "thigh", "-o", out)
+    assert code == 3 and "input" in one_error_line(se)
