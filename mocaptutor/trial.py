@@ -80,6 +80,9 @@ class Trial:
         Subject prefix that was stripped from the labels (``'SteveWalk:'``).
     source : str or None
         The file the trial was read from.
+    up : {"x", "y", "z"} or None
+        The lab's vertical axis when known (C3D files from Vicon labs say Z; the
+        chapter's axes and the synthetic performer are Y-up). None: not known.
     """
 
     markers: dict
@@ -91,6 +94,7 @@ class Trial:
     events: list = field(default_factory=list)
     prefix: str = ""
     source: str | None = None
+    up: str | None = None
 
     def __post_init__(self):
         self.units = normalize_units(self.units)
@@ -180,6 +184,7 @@ class Trial:
             events=list(self.events),
             prefix=self.prefix,
             source=self.source,
+            up=self.up,
         )
 
     def frames(self, start: int = 0, stop: int | None = None, step: int = 1) -> "Trial":
@@ -196,6 +201,7 @@ class Trial:
             events=list(self.events),
             prefix=self.prefix,
             source=self.source,
+            up=self.up,
         )
 
     def __repr__(self) -> str:

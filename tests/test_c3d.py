@@ -404,3 +404,10 @@ def test_dec_float():
     # 1.0 in DEC F: sign 0, exponent 129, mantissa 0 -> words 0x4080, 0x0000
     assert _dec_float(struct.pack("<HH", 0x4080, 0)) == 1.0
     assert _dec_float(struct.pack("<HH", 0xC140, 0)) == -3.0
+
+
+def test_vicon_files_say_the_lab_is_z_up():
+    from pathlib import Path
+    root = Path(__file__).resolve().parents[1] / "data" / "real"
+    t = read_c3d(root / "btk_pig_lowerbody" / "PiG_Motion3_FF.c3d")
+    assert t.up == "z" and t.markers["LASI"].flags.f_contiguous

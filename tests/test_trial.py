@@ -36,3 +36,14 @@ def test_bad_units_and_rate():
         mt.Trial.from_arrays({"A": np.ones((1, 3))}, units="parsec")
     with pytest.raises(mt.DataError, match="rate"):
         mt.Trial.from_arrays({"A": np.ones((1, 3))}, rate=0)
+
+
+def test_up_axis_survives_conversions():
+    t = mt.Trial.from_arrays({"A": np.ones((4, 3))}, units="mm", up="z")
+    assert t.to_units("in").up == "z" and t.frames(1, 3).up == "z"
+
+
+def test_markers_are_stored_column_major():
+    t = mt.Trial.from_arrays({"A": np.arange(12.0).reshape(4, 3)})
+    assert t["A"].flags.f_contiguous
+    np.testing.assert_array_equal(t["A"], np.arange(12.0).reshape(4, 3))

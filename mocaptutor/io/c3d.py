@@ -464,7 +464,7 @@ def _trial_from_ezc3d(c, path, units) -> Trial:
 
     markers, outputs = {}, {}
     for i, name in enumerate(names):
-        a = xyz[:, i, :].T.copy()
+        a = np.asfortranarray(xyz[:, i, :].T)  # a copy, one contiguous run per coordinate
         if name in output_labels:
             outputs[name] = a
         else:
@@ -504,10 +504,16 @@ def _trial_from_ezc3d(c, path, units) -> Trial:
                 )
             )
 
+    up = None  # the lab's vertical, as the file's 3D viewer settings give it ("+Z" in Vicon files)
+    ys = _strings(_param(c, "POINT", "Y_SCREEN", []))
+    if ys and ys[0].strip().upper() in ("+X", "+Y", "+Z", "-X", "-Y", "-Z"):
+        up = ys[0].strip()[1].lower()
+
     trial = Trial(
         markers=markers,
         rate=rate,
         units=file_units,
+        up=up,
         first_frame=_first_frame(c),
         subject=subject,
         outputs=outputs,
