@@ -24,12 +24,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import frames as fr
-from .angles import euler_from_matrix, joint_angles, unwrap_degrees
+from .angles import joint_angles, unwrap_degrees
 from .errors import ScriptError, SingularError
 from .script.commands import Chord, Copy, Move, Orient, Position, Rotate, Script
 from .script.expr import ExprError
 from .script.parser import parse_script
-from .singular import DEFAULT_TOL, POLICIES, describe_frames, orient_basis
+from .singular import DEFAULT_TOL, describe_frames, orient_basis
 from .trial import Trial
 
 __all__ = ["run", "Result", "Step", "SingularReport"]

@@ -10,7 +10,7 @@ is a call into the library.
 """
 from __future__ import annotations
 
-__all__ = ["Feedback", "correct", "wrong", "hint"]
+__all__ = ["Feedback", "correct", "wrong", "hint", "joint_error", "check_offset"]
 
 
 class Feedback:
@@ -53,3 +53,30 @@ def wrong(message: str) -> Feedback:
 
 def hint(message: str) -> Feedback:
     return Feedback(None, message)
+
+
+def joint_error(result, truth, joint: str):
+    """Distance of a script's joint from the performer's true joint in each frame, shape (F,)."""
+    import numpy as np
+
+    return np.linalg.norm(result.position(joint) - truth.position(joint), axis=1)
+
+
+def check_offset(value, script: str, param: str, joint: str, what: str, hint_text: str) -> Feedback:
+    """An exercise "which value of ``param`` puts ``joint`` on the true joint (calibration pose)?".
+
+    Right when the mean distance is below 0.05 in; ``what`` names the joint in the messages.
+    """
+    import numpy as np
+
+    from .nb02 import _number, calibration, run_on_calibration
+
+    if value is None:
+        return hint(hint_text)
+    v = _number(value)
+    if v is None:
+        return wrong(f"{value!r} is not a length in inches.")
+    err = float(np.nanmean(joint_error(run_on_calibration(script, **{param: v}), calibration().truth, joint)))
+    if err < 0.05:
+        return correct(f"{param} = {v:g} in: {joint} is {err:.3f} in from the true {what} joint.")
+    return wrong(f"with {param} = {v:g} in, {joint} is {err:.2f} in from the true {what} joint.")

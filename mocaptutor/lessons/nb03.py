@@ -8,8 +8,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .nb02 import _number, calibration, run_on_calibration
-from . import correct, hint, wrong
+from .nb02 import calibration, run_on_calibration
+from . import check_offset, correct, hint, joint_error, wrong
 
 __all__ = ["HIP_SCRIPT", "calibration", "hip_error", "check_hip_width", "check_move_frame"]
 
@@ -33,21 +33,14 @@ joint rhips root
 
 def hip_error(result, truth) -> np.ndarray:
     """Distance of the script's ``rhips`` from the true right hip joint in each frame, shape (F,)."""
-    return np.linalg.norm(result.position("rhips") - truth.position("rhips"), axis=1)
+    return joint_error(result, truth, "rhips")
 
 
 def check_hip_width(value):
     """Exercise 1: the ``hip_width`` that puts ``rhips`` on the true hip joint (calibration pose)."""
-    if value is None:
-        return hint("try a few values with the slider or with mt.run(..., params={'hip_width': w}) "
-                    "and watch hip_error.")
-    v = _number(value)
-    if v is None:
-        return wrong(f"{value!r} is not a length in inches.")
-    err = float(np.mean(hip_error(run_on_calibration(HIP_SCRIPT, hip_width=v), calibration().truth)))
-    if err < 0.05:
-        return correct(f"hip_width = {v:g} in: rhips is {err:.3f} in from the true hip joint.")
-    return wrong(f"with hip_width = {v:g} in, rhips is {err:.2f} in from the true hip joint.")
+    return check_offset(value, HIP_SCRIPT, "hip_width", "rhips", "hip",
+                        "try a few values with the slider or with mt.run(..., params={'hip_width': w}) "
+                        "and watch hip_error.")
 
 
 def check_move_frame(answer):

@@ -10,9 +10,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from .nb02 import _number, calibration, run_on_calibration
+from .nb02 import calibration, run_on_calibration
 from .nb00 import axis_vector
-from . import correct, hint, wrong
+from . import check_offset, correct, hint, joint_error, wrong
 
 __all__ = ["KNEE_SCRIPT", "calibration", "LEG_MARKERS", "draw_leg_plane", "knee_error", "check_knee_shift",
            "check_lateral_axis"]
@@ -61,21 +61,13 @@ def draw_leg_plane(fig, trial, frame=0, markers=LEG_MARKERS, color="#f0a030", al
 
 def knee_error(result, truth) -> np.ndarray:
     """Distance of the script's ``rknee`` from the true knee joint in each frame, shape (F,)."""
-    return np.linalg.norm(result.position("rknee") - truth.position("rknee"), axis=1)
+    return joint_error(result, truth, "rknee")
 
 
 def check_knee_shift(value):
     """Exercise 1: the ``knee_shift`` that puts ``rknee`` on the true knee joint (calibration pose)."""
-    if value is None:
-        return hint("the knee marker is on the outside of the knee; mind the sign.")
-    v = _number(value)
-    if v is None:
-        return wrong(f"{value!r} is not a length in inches.")
-    err = float(np.nanmean(knee_error(run_on_calibration(KNEE_SCRIPT, knee_shift=v),
-                                      calibration().truth)))
-    if err < 0.05:
-        return correct(f"knee_shift = {v:g} in: rknee is {err:.3f} in from the true knee joint.")
-    return wrong(f"with knee_shift = {v:g} in, rknee is {err:.2f} in from the true knee joint.")
+    return check_offset(value, KNEE_SCRIPT, "knee_shift", "rknee", "knee",
+                        "the knee marker is on the outside of the knee; mind the sign.")
 
 
 def check_lateral_axis(answer):

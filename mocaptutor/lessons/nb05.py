@@ -4,8 +4,8 @@ from __future__ import annotations
 import numpy as np
 
 from .. import errors
-from .nb02 import _number, calibration, run_on_calibration
-from . import correct, hint, wrong
+from .nb02 import calibration, run_on_calibration
+from . import check_offset, correct, hint, joint_error, wrong
 
 __all__ = ["ANKLE_SCRIPT", "calibration", "ankle_error", "check_ankle_shift", "check_ankle_axis"]
 
@@ -39,21 +39,13 @@ joint rankle rknee
 
 def ankle_error(result, truth) -> np.ndarray:
     """Distance of the script's ``rankle`` from the true ankle joint in each frame, shape (F,)."""
-    return np.linalg.norm(result.position("rankle") - truth.position("rankle"), axis=1)
+    return joint_error(result, truth, "rankle")
 
 
 def check_ankle_shift(value):
     """Exercise 1: the ``ankle_shift`` that puts ``rankle`` on the true ankle joint (calibration pose)."""
-    if value is None:
-        return hint("like the knee: the ankle marker is on the outside of the ankle.")
-    v = _number(value)
-    if v is None:
-        return wrong(f"{value!r} is not a length in inches.")
-    err = float(np.nanmean(ankle_error(run_on_calibration(ANKLE_SCRIPT, ankle_shift=v),
-                                       calibration().truth)))
-    if err < 0.05:
-        return correct(f"ankle_shift = {v:g} in: rankle is {err:.3f} in from the true ankle joint.")
-    return wrong(f"with ankle_shift = {v:g} in, rankle is {err:.2f} in from the true ankle joint.")
+    return check_offset(value, ANKLE_SCRIPT, "ankle_shift", "rankle", "ankle",
+                        "like the knee: the ankle marker is on the outside of the ankle.")
 
 
 def check_ankle_axis(token):

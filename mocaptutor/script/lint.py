@@ -10,7 +10,7 @@ from __future__ import annotations
 import difflib
 
 from ..errors import ScriptError
-from .commands import Lint, Script
+from .commands import Lint
 from .parser import parse_script
 
 
