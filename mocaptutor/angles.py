@@ -32,6 +32,7 @@ __all__ = [
     "relative_orientation",
     "unwrap_degrees",
     "joint_angles",
+    "angle_difference",
 ]
 
 #: Every valid sequence, intrinsic (upper case) and extrinsic (lower case).
@@ -223,3 +224,38 @@ def joint_angles(R_child, seq: str = "ZXY", R_parent=None, continuous: bool = Tr
     """
     R = R_child if R_parent is None else relative_orientation(R_parent, R_child)
     return euler_from_matrix(R, seq, continuous=continuous)
+
+
+def angle_difference(a, b) -> np.ndarray:
+    """Difference ``a - b`` of angles in degrees, folded into (-180, 180].
+
+    Angles that differ by whole turns describe the same rotation, so an angle
+    and its reference (the ground truth, another program's output) are best
+    compared through the shortest signed turn from one to the other: 350 and
+    -10 degrees differ by 0, 179 and -179 by -2.
+
+    Parameters
+    ----------
+    a, b : array_like of float, degrees
+        Any shapes that broadcast together, e.g. (F, 3) angle series, (F,)
+        one component, or a scalar.
+
+    Returns
+    -------
+    ndarray of float, the broadcast shape of ``a`` and ``b``
+        Degrees in (-180, 180]. NaN wherever ``a`` or ``b`` is NaN (or not finite).
+
+    Examples
+    --------
+    >>> angle_difference([350.0, 179.0, 10.0], [-10.0, -179.0, np.nan]).tolist()
+    [0.0, -2.0, nan]
+    >>> float(angle_difference(-90.0, 90.0))
+    180.0
+    """
+    d = np.subtract(a, b, dtype=float)
+    with np.errstate(invalid="ignore"):  # infinities become NaN, quietly
+        # (180 - d) mod 360 lies in [0, 360): 180 minus it is in (-180, 180]
+        out = 180.0 - np.mod(180.0 - d, 360.0)
+        # the mod of a tiny negative number can round up to 360 itself
+        out = np.where(out <= -180.0, 180.0, out)
+    return out if out.ndim else out[()]

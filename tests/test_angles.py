@@ -101,3 +101,23 @@ def test_round_trip_matrix(seq, a):
     R = matrix_from_euler(seq, a)
     ang, g = euler_from_matrix(R, seq)
     np.testing.assert_allclose(matrix_from_euler(seq, ang), R, atol=1e-9)
+
+
+def test_angle_difference_folds_into_half_open_turn_and_keeps_nan():
+    from mocaptutor.angles import angle_difference
+
+    a = np.array([[350.0, 179.0, 10.0], [180.0, -180.0, 540.0]])
+    b = np.array([[-10.0, -179.0, np.nan], [0.0, 0.0, 0.0]])
+    d = angle_difference(a, b)
+    assert d.shape == (2, 3)
+    np.testing.assert_allclose(d[0, :2], [0.0, -2.0], atol=1e-12)
+    assert np.isnan(d[0, 2])
+    np.testing.assert_array_equal(d[1], [180.0, 180.0, 180.0])   # the half turn is +180
+    assert angle_difference(-90.0, 90.0) == 180.0                  # scalars in, scalar out
+    assert angle_difference(np.nextafter(180.0, 181.0), 0.0) <= 180.0
+    x = np.random.default_rng(0).uniform(-2000, 2000, (1000, 3))
+    y = np.random.default_rng(1).uniform(-2000, 2000, 3)          # broadcasts
+    d = angle_difference(x, y)
+    assert np.all((d > -180.0) & (d <= 180.0))
+    turns = (x - y - d) / 360.0
+    np.testing.assert_allclose(turns, np.round(turns), atol=1e-9)
