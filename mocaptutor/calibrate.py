@@ -456,7 +456,8 @@ def fit_pose(script, trial, known_angles=None, free=None, start=None, bounds=Non
                 idx = jj * F * 3 + np.arange(F) * 3 + c
                 dp = P[:, idx].sum(axis=1) * pose_error_deg
                 for k, i in enumerate(active):
-                    pose_err[free[i]][(jn, c)] = float(dp[k])
+                    if free[i] in pose_err:  # not one that lost its effect on the way
+                        pose_err[free[i]][(jn, c)] = float(dp[k])
     worst = {n: max(((abs(v), key) for key, v in d.items()), default=(0.0, ("", 0))) for n, d in pose_err.items()}
     worst = {n: (pose_err[n][k] if k in pose_err[n] else 0.0, k) for n, (_, k) in worst.items()}
     rss = {n: float(np.sqrt(sum(v * v for v in d.values()))) for n, d in pose_err.items()}

@@ -11,6 +11,7 @@ from mocaptutor.synth.report import FLEXION_JOINTS, angle_errors
 
 SCRIPTS = Path(__file__).resolve().parent.parent / "data" / "scripts"
 UPPER = ["root", "spine", "neck", "rshoulder", "relbow", "rwrist", "lshoulder", "lelbow", "lwrist"]
+LEGS = ["rhips", "rknee", "rankle", "lhips", "lknee", "lankle"]
 THIGH = {"rhips": ["RKNE", "RTHI", "RTHA", "RTHB", "RTHC"], "lhips": ["LKNE", "LTHI", "LTHA", "LTHB", "LTHC"]}
 TRUE = synth.true_params(synth.Body.default())
 MM = 1 / 25.4  # inches per mm
@@ -39,37 +40,47 @@ def off20(names):
 
 
 def test_pose_fit_noise_free_recovers_parameters(script):
+    # the calibration pose keeps each leg in a plane normal to the pelvis x axis (no hip
+    # abduction or rotation), so the planar-leg rules of 13.5.2 are exact and the leg
+    # parameters come back as exactly as the trunk's and the arms'
     cal = synth.perform("calibration", seconds=0.25, rate=60.0)
-    free = ["root_tilt", "lumbar", "shoulder_width", "upper_arm"]
-    fit = C.fit_pose(script, cal.trial, cal.truth, free=free, start=off20(free), joints=UPPER)
+    free = ["root_tilt", "lumbar", "shoulder_width", "upper_arm",
+            "hip_width", "knee_offset", "ankle_offset", "thigh", "shin"]
+    fit = C.fit_pose(script, cal.trial, cal.truth, free=free, start=off20(free), joints=UPPER + LEGS)
     assert fit.success
     for n in free:
         assert abs(fit.values[n] - TRUE[n]) < 1e-4, (n, fit.values[n])
     assert fit.rms < 1e-6
-    assert fit.params["shin"] == TRUE["shin"]          # not fitted: the script's value
-    assert "undetermined" not in str(fit)
+    assert fit.params["foot"] == TRUE["foot"]          # not fitted: the script's value
+    assert "undetermined" not in str(fit) and fit.null_space == []
 
 
-def test_pose_fit_legs_noise_free_limited_by_planar_leg(script):
-    # the planar-leg rules of 13.5.2 are not exact when the hip is abducted (4 deg in the
-    # calibration pose): the best fit is a few 1e-4 in away from the truth
-    cal = synth.perform("calibration", seconds=0.25, rate=60.0)
-    free = ["hip_width", "knee_offset", "ankle_offset"]
-    fit = C.fit_pose(script, cal.trial, cal.truth, free=free, start=off20(free),
-                     joints=["rhips", "rknee", "rankle", "lhips", "lknee", "lankle"])
-    for n in free:
-        assert abs(fit.values[n] - TRUE[n]) < 5e-4, (n, fit.values[n])
+def test_pose_fit_reports_what_the_leg_pose_cannot_tell(script):
+    cal = synth.perform("calibration", seconds=0.1, rate=60.0)
+    free = ["foot", "heel_back", "heel_height", "shin"]
+    fit = C.fit_pose(script, cal.trial, cal.truth, free=free, joints=LEGS)
+    # with the feet level the toe joint lies on the ankle's line to the toe marker, so the
+    # foot's length and the heel marker's distance behind the ankle change no angle
+    assert set(fit.undetermined) == {"foot", "heel_back"}
+    assert fit.values["foot"] == TRUE["foot"] and fit.values["heel_back"] == TRUE["heel_back"]
+    # the shin and the heel markers' height only act together (through the ankle's flexion)
+    (comb,) = fit.null_space
+    assert set(k for k, w in comb.items() if abs(w) > 0.5) == {"shin", "heel_height"}
+    assert abs(comb["shin"] + comb["heel_height"]) < 1e-3
+    assert "undetermined by this pose" in str(fit) and "not separable" in str(fit)
 
 
 def test_pose_fit_with_noise(script):
     cal = synth.perform("calibration", seconds=1.0, rate=120.0, noise_mm=1.0, seed=2)
     free = ["root_tilt", "shoulder_width", "upper_arm", "hip_width", "knee_offset", "ankle_offset"]
     fit = C.fit_pose(script, cal.trial, cal.truth, free=free, start=off20(free),
-                     joints=UPPER + ["rhips", "rknee", "rankle", "lhips", "lknee", "lankle"],
+                     joints=UPPER + LEGS,
                      bounds={"upper_arm": (5, 20)})
     for n in free:
         assert abs(fit.values[n] - TRUE[n]) < 0.1, (n, fit.values[n])
-    # the offsets are what a static pose determines well
+    # the offsets are what a static pose determines well; the bone lengths it sees only
+    # through the small knee and ankle bends (about 3 deg per inch), so with 1 mm noise they
+    # are left to the statistics of a motion (test_bone_lengths_from_walk_within_1mm)
     for n in ("hip_width", "knee_offset", "ankle_offset", "shoulder_width"):
         assert abs(fit.values[n] - TRUE[n]) < 2.5 * MM, (n, fit.values[n])
 

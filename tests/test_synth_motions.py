@@ -48,6 +48,13 @@ def test_static_poses():
     np.testing.assert_allclose(-c.truth.angles("rknee")[:, 1], CALIBRATION_POSE["knee_flex"])
     np.testing.assert_allclose(c.truth.angles("relbow")[:, 2], CALIBRATION_POSE["pronation"])
     np.testing.assert_allclose(c.truth.angles("lelbow")[:, 2], -CALIBRATION_POSE["pronation"])
+    # legs in planes normal to the pelvis x axis (the planar-leg rules of 13.5.2 hold exactly)
+    for j in ("rhips", "rknee", "lhips", "lknee"):
+        np.testing.assert_allclose(c.truth.angles(j)[:, [0, 2]], 0, atol=1e-12)
+    for S in "RL":
+        xs = [c.trial[f"{S}{m}"][:, 0] for m in ("HIP", "KNE", "ANK")]
+        np.testing.assert_allclose(xs[1], xs[0], atol=1e-12)
+        np.testing.assert_allclose(xs[2], xs[0], atol=1e-12)
     # feet planted and flat
     np.testing.assert_allclose(c.truth.orientation("rankle")[0], np.eye(3), atol=1e-12)
     assert np.ptp(c.trial["RHEE"], axis=0).max() == 0

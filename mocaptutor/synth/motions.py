@@ -108,10 +108,15 @@ def frankenstein(t, rng, body: Body) -> Pose:
     return Pose(np.tile([0.0, h, 0.0], (F, 1)), {})
 
 
-#: The calibration pose in anatomical terms (degrees): arms a little out with the palms
-#: turned towards the thighs, elbows and knees slightly bent, feet flat.
+#: The calibration pose in anatomical terms (degrees): standing with the feet hip-width
+#: apart and level, hips and knees slightly flexed, arms a little out with the palms turned
+#: towards the thighs and the elbows slightly bent. The hips neither abduct nor rotate and
+#: the knees do not rotate, so each leg's joints and its RHIP, RKNE and RANK markers lie in
+#: planes normal to the pelvis x axis: the planar-leg rules of 13.5.2 hold exactly, which
+#: is what a calibration pose is for (13.5.6). The knees stay bent so that the leg plane is
+#: not singular (13.5.3).
 CALIBRATION_POSE = {
-    "hip_flex": 3.0, "hip_abd": 4.0, "knee_flex": 8.0,
+    "hip_flex": 3.0, "hip_abd": 0.0, "hip_rot": 0.0, "knee_flex": 8.0,
     "shoulder_abd": 12.0, "shoulder_flex": 5.0, "elbow_flex": 12.0, "pronation": 80.0,
 }
 
@@ -122,7 +127,7 @@ def calibration(t, rng, body: Body) -> Pose:
     c = CALIBRATION_POSE
     ang = {}
     for sd in "rl":
-        ang[f"{sd}hips"] = limb(F, sd, c["hip_flex"], c["hip_abd"])
+        ang[f"{sd}hips"] = limb(F, sd, c["hip_flex"], c["hip_abd"], c["hip_rot"])
         ang[f"{sd}knee"] = knee(F, sd, c["knee_flex"])
         ang[f"{sd}shoulder"] = limb(F, sd, c["shoulder_flex"], c["shoulder_abd"])
         ang[f"{sd}elbow"] = limb(F, sd, c["elbow_flex"], 0.0, c["pronation"])
