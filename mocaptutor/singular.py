@@ -181,3 +181,16 @@ def describe_frames(frames, first_frame: int = 0, limit: int = 6) -> str:
         parts.append(f"{a}" if a == b else f"{a}-{b}")
     more = "" if len(parts) <= limit else f", ... ({len(parts) - limit} more runs)"
     return ", ".join(parts[:limit]) + more
+
+
+def singular_error(script, trial, c, mask):
+    """The error a run raises under the ``error`` policy: it names the line and the first frame."""
+    from .errors import SingularError
+
+    idx = np.flatnonzero(mask)
+    first = int(idx[0])
+    return SingularError(
+        f"{c.kind} is singular in {len(idx)} frame{'s' if len(idx) != 1 else ''}, first at frame "
+        f"{first + trial.first_frame} (the points are on one line or coincide); choose policy=hold or "
+        "a fallback marker, or check the markers there",
+        c.line, c.column, script.source, frame=first + trial.first_frame)

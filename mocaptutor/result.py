@@ -1,0 +1,301 @@
+"""What a run produces (sections 13.5.2-13.5.5): every virtual marker's frames, the
+singular reports, the trace for stepping through a script, and the joint angles.
+"""
+from __future__ import annotations
+
+import difflib
+import itertools
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import frames as fr
+from .angles import joint_angles, unwrap_degrees
+from .errors import ScriptError
+from .script.expr import ExprError
+from .singular import describe_frames
+
+__all__ = ["Result", "Step", "SingularReport"]
+
+
+@dataclass
+class Step:
+    """What one command did: the marker it wrote, after the command.
+
+    Attributes
+    ----------
+    index : int
+        Position of the command in the script (0-based).
+    command : Command
+    position : array, shape (F, 3)
+    orientation : array, shape (F, 3, 3)
+    singular : bool array, shape (F,)
+        Singular here or in anything it was built from.
+    new_singular : bool array, shape (F,)
+        Frames this command itself found singular (orient and chord only).
+    key : tuple
+        The numbers the command used and the versions of its inputs (for re-use).
+    version : int
+        A number that identifies this output; a re-used step keeps it.
+    """
+
+    index: int
+    command: object
+    position: np.ndarray
+    orientation: np.ndarray
+    singular: np.ndarray
+    new_singular: np.ndarray
+    key: tuple = ()
+    version: int = 0
+
+    @property
+    def name(self) -> str:
+        return self.command.target
+
+
+@dataclass
+class SingularReport:
+    """Frames in which one command was singular.
+
+    Attributes
+    ----------
+    line : int
+        Script line of the command.
+    text : str
+        The command as written.
+    marker : str
+    frames : array of int
+        0-based frame indices.
+    policy : str
+    resolved : int
+        How many of those frames the policy filled in (hold, fallback).
+    first_frame : int
+        Number of the trial's first frame, to print frame numbers as the file does.
+    """
+
+    line: int
+    text: str
+    marker: str
+    frames: np.ndarray
+    policy: str
+    resolved: int = 0
+    first_frame: int = 0
+
+    def __str__(self) -> str:
+        n = len(self.frames)
+        what = f", {self.resolved} filled by {self.policy}" if self.policy in ("hold", "fallback") else ""
+        return (f"line {self.line}: {self.text!r} is singular in {n} frame{'s' if n != 1 else ''} "
+                f"({describe_frames(self.frames, self.first_frame)}){what}")
+
+
+_versions = itertools.count(1)
+
+
+class _Marker:
+    """A marker in the runner's state: position, orientation, singular flags, and who wrote it."""
+
+    __slots__ = ("p", "R", "s", "version")
+
+    def __init__(self, p, R, s, version):
+        self.p, self.R, self.s, self.version = p, R, s, version
+
+
+def _value(expr, values, cmd, script):
+    try:
+        return expr.evaluate(values)
+    except ExprError as e:
+        raise ScriptError(e.message, cmd.line, cmd.column, script.source) from None
+
+
+class Result:
+    """What a run produced: every virtual marker's frames, singular flags and the joint angles.
+
+    Attributes
+    ----------
+    script : Script
+    trial : Trial
+        The input, in the script's units.
+    params : dict
+        The parameter values used.
+    trace : list of Step or None
+    reports : list of SingularReport
+    engine : str
+    """
+
+    def __init__(self, script, trial, params, trace, state, reports, engine, trial_in=None):
+        self.script = script
+        self.trial = trial
+        self._trial_in = trial_in
+        self.params = params
+        self.trace = trace
+        self._state = state
+        self.reports = reports
+        self.engine = engine
+        self._angles = {}
+
+    # --- the markers -------------------------------------------------------------------------
+    @property
+    def units(self) -> str:
+        return self.trial.units
+
+    @property
+    def n_frames(self) -> int:
+        return self.trial.n_frames
+
+    @property
+    def time(self) -> np.ndarray:
+        return self.trial.time
+
+    @property
+    def names(self) -> list:
+        """Virtual markers made by the run, in order of creation."""
+        return list(self._state)
+
+    @property
+    def joints(self) -> list:
+        """The script's skeleton (joint lines) restricted to markers the run made."""
+        return [j for j in self.script.joints if j.name in self._state]
+
+    def _marker(self, name, after=None):
+        if after is None:
+            m = self._state.get(name)
+            if m is not None:
+                return m.p, m.R, m.s
+        else:
+            st = self.state(after)
+            if name in st:
+                return st[name]
+        if name in self.trial.markers:
+            F = self.n_frames
+            return self.trial.markers[name], fr.identity(F), np.zeros(F, bool)
+        close = difflib.get_close_matches(name, self.names + self.trial.labels, n=3)
+        hint = f"; did you mean {' or '.join(close)}?" if close else ""
+        raise KeyError(f"no marker {name!r} in this result{hint}")
+
+    def position(self, name: str, after=None) -> np.ndarray:
+        """Positions of a marker, shape (F, 3). ``after``: a command count or pass name (see :meth:`state`)."""
+        return self._marker(name, after)[0]
+
+    def orientation(self, name: str, after=None) -> np.ndarray:
+        """Orientations, shape (F, 3, 3), columns = the x, y, z axes in lab coordinates."""
+        return self._marker(name, after)[1]
+
+    def singular(self, name: str, after=None) -> np.ndarray:
+        """Frames where the marker, or anything it was built from, was singular, shape (F,) bool."""
+        return self._marker(name, after)[2]
+
+    def state(self, after) -> dict:
+        """Every virtual marker as it was after some of the run.
+
+        Parameters
+        ----------
+        after : int or str
+            A number k: after the first k commands of the script (0-based
+            indices below k). A pass name: at the end of that pass.
+
+        Returns
+        -------
+        dict of name to (position, orientation, singular)
+        """
+        if self.trace is None:
+            raise ValueError("this result kept no trace; run with trace=True")
+        if isinstance(after, str):
+            if after not in self.script.passes:
+                raise KeyError(f"no pass {after!r}; passes: {', '.join(self.script.passes)}")
+            last = max((i for i, c in enumerate(self.script.commands) if c.pass_name == after), default=-1)
+            k = last + 1
+        else:
+            k = int(after)
+        out = {}
+        for s in self.trace:
+            if s.index < k:
+                out[s.name] = (s.position, s.orientation, s.singular)
+        return out
+
+    def step(self, k: int) -> Step:
+        """The trace step of the command at script index k."""
+        for s in self.trace or ():
+            if s.index == k:
+                return s
+        raise KeyError(f"command {k} was not run")
+
+    # --- phase 2: angles ---------------------------------------------------------------------
+    def angles(self, name: str, sequence: str | None = None, relative: bool = True) -> np.ndarray:
+        """Angles in degrees, shape (F, 3).
+
+        Parameters
+        ----------
+        name : str
+            A joint (relative to its parent in the joint's sequence; a root or a
+            marker with no joint line against the lab) or a named ``angles`` output.
+        sequence : str, optional
+            Another Euler sequence than the joint's.
+        relative : bool
+            False: against the lab (the non-hierarchical representation).
+        """
+        return self._angle(name, sequence, relative)[0]
+
+    def gimbal(self, name: str, sequence: str | None = None, relative: bool = True) -> np.ndarray:
+        """Frames near gimbal lock in :meth:`angles`, shape (F,) bool."""
+        return self._angle(name, sequence, relative)[1]
+
+    def angle_singular(self, name: str) -> np.ndarray:
+        """Frames where an angle is built from singular frames (either marker), shape (F,) bool."""
+        out = self._angle_output(name)
+        if out is not None:
+            s = self.singular(out.distal)
+            return s | self.singular(out.proximal) if out.proximal else s
+        j = self.script.joint(name)
+        s = self.singular(name)
+        if j is not None and j.parent is not None:
+            s = s | self.singular(j.parent)
+        return s
+
+    def _angle_output(self, name):
+        for a in self.script.angle_outputs:
+            if a.name == name:
+                return a
+        return None
+
+    def _angle(self, name, sequence, relative):
+        key = (name, sequence, relative)
+        if key in self._angles:
+            return self._angles[key]
+        out = self._angle_output(name)
+        if out is not None:
+            Rd = self.orientation(out.distal)
+            Rp = self.orientation(out.proximal) if (out.proximal and relative) else None
+            raw, gimbal = joint_angles(Rd, sequence or out.sequence, Rp, continuous=False)
+            offs = [_value(e, self.params, out, self.script) for e in out.offset] if out.offset else [0, 0, 0]
+            ang = np.stack([out.sign[n] * raw[:, out.order[n]] + offs[n] for n in range(3)], axis=1)
+            ang = unwrap_degrees(ang)
+        else:
+            j = self.script.joint(name)
+            seq = sequence or (j.sequence if j is not None else "ZXY")
+            parent = j.parent if (j is not None and relative) else None
+            Rp = self.orientation(parent) if parent else None
+            ang, gimbal = joint_angles(self.orientation(name), seq, Rp)
+        self._angles[key] = (ang, gimbal)
+        return ang, gimbal
+
+    @property
+    def angle_names(self) -> list:
+        """Every joint with a parent and every named angle output."""
+        out = [j.name for j in self.joints if j.parent is not None]
+        out += [a.name for a in self.script.angle_outputs
+                if a.distal in self._state and (a.proximal is None or a.proximal in self._state)]
+        return out
+
+    def bone_lengths(self) -> dict:
+        """Distance from each joint to its parent in every frame: dict name -> (F,)."""
+        out = {}
+        for j in self.joints:
+            if j.parent is not None and j.parent in self._state:
+                d = self.position(j.name) - self.position(j.parent)
+                out[j.name] = np.sqrt(np.einsum("fi,fi->f", d, d))
+        return out
+
+    def __repr__(self) -> str:
+        ns = sum(len(r.frames) for r in self.reports)
+        return (f"Result({len(self._state)} virtual markers, {self.n_frames} frames, engine={self.engine!r}, "
+                f"{len(self.reports)} singular reports covering {ns} frames)")
