@@ -12,13 +12,13 @@ distance is zero). What then happens is a *policy*:
 ``flag`` (default)
     the frame is NaN and flagged; everything built from it is NaN and flagged too.
 ``hold``
-    use the last good frame's second-axis direction (the chapter's "more than
-    just the current instant in time"). Singular frames before the first good
+    use the last good frame's second-axis direction (13.5.3 suggests looking
+    beyond the current frame). Singular frames before the first good
     frame have nothing to hold and stay flagged (NaN), as they would when the
     frames are processed one at a time.
 ``fallback``
-    use another marker as the third point in those frames (the chapter's
-    "consider more points").
+    use another marker as the third point in those frames (13.5.3 also
+    suggests using more points).
 ``error``
     stop with a message naming the script line and the first singular frame.
 """
