@@ -160,3 +160,54 @@ def test_python_side_latency_of_a_slider_move(ex):
         ex.set_param("tilt", v)
     rec = ex.history[-1]
     assert rec["total"] < 1.0, rec
+
+
+def test_sliders_option_shows_only_the_named_parameters(trial):
+    ex = Explorer(leg_script(), trial, sliders=["tilt", "thigh"], plots=False)
+    assert list(ex.sliders.sliders) == ["tilt", "thigh"]
+    ex.set_param("tilt", 30.0)
+    assert ex.result.params["tilt"] == 30.0
+    with pytest.raises(KeyError):
+        ex.set_param("shank", 13.0)          # no slider: not offered
+    with pytest.raises(KeyError):
+        Explorer(leg_script(), trial, sliders=["nope"])
+
+
+def test_unchanged_joints_keep_their_angles_and_the_readout_matches(ex):
+    before = {j: ex._joint_angles(j) for j in ex.joints}
+    ex.set_param("tilt", 30.0)           # turns the root: every joint's frame moves
+    ex.set_param("shank", 13.0)          # only the ankle's frame moves
+    after = {j: ex._joint_angles(j) for j in ex.joints}
+    for j in ex.joints:
+        np.testing.assert_allclose(after[j], ex.result.angles(j), equal_nan=True)
+    assert after["root"] is ex._joint_angles("root")
+    ex.set_frame(321)
+    a = ex.result.angles("rknee")[321]
+    for c in range(3):
+        if np.isfinite(a[c]):
+            assert f'data-axis="{c}">{a[c]:8.2f}<' in ex.readout.value
+    assert "readout" in ex.history[-1]
+
+
+def test_the_ring_shows_only_while_stepping(ex):
+    ex.set_param("tilt", 30.0)
+    assert ex.scene.highlighted is None and not ex.scene.highlight_mesh.visible
+    ex.step_to(3)
+    assert ex.scene.highlighted == "root" and ex.scene.highlight_mesh.visible
+    ex.step_to(len(ex.commands))
+    assert ex.scene.highlighted is None and not ex.scene.highlight_mesh.visible
+
+
+def test_camera_frames_the_performer_and_follows(ex):
+    sc = ex.scene
+    c0 = np.array(sc.controls.target)
+    d = np.linalg.norm(np.array(sc.camera.position) - c0)
+    assert 1.5 * sc.size < d < 4 * sc.size                 # the body fills the view
+    ex.set_frame(F - 1)
+    moved = np.array(sc.controls.target) - c0
+    walked = sc._centres[F - 1] - sc._centres[0]
+    np.testing.assert_allclose(moved[[0, 2]], walked[[0, 2]], atol=0.02 * sc.size)
+    np.testing.assert_allclose(np.array(sc.camera.position) - np.array(sc.controls.target),
+                               np.array(sc.camera.position) - np.array(sc.controls.target))
+    assert np.linalg.norm(np.array(sc.camera.position) - np.array(sc.controls.target)) \
+        == pytest.approx(d)

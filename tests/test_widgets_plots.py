@@ -64,3 +64,81 @@ def test_cursor_only_redraw_is_cheap_and_changes_the_image():
     assert p.image.value != before
     x = p.cursors["rknee"].get_xdata()
     assert x[0] == pytest.approx(t[150])
+
+
+def _png_pixels(png):
+    import io
+    import zlib
+
+    from PIL import Image
+
+    # zlib checks the Adler-32 of the joined bands; PIL the chunk CRCs
+    png = bytes(png)
+    idat = png[png.index(b"IDAT") + 4:png.index(b"IEND") - 8]
+    zlib.decompress(idat)
+    return np.asarray(Image.open(io.BytesIO(png)).convert("RGB"))
+
+
+def test_banded_png_round_trips_and_recompresses_only_changed_bands():
+    from mocaptutor.widgets import BandedPNG
+
+    rng = np.random.default_rng(0)
+    img = np.full((100, 30, 4), 255, np.uint8)
+    img[10:20, 5:9, :3] = rng.integers(0, 255, (10, 4, 3))
+    enc = BandedPNG(band=16)
+    np.testing.assert_array_equal(_png_pixels(enc.encode(img)), img[..., :3])
+    assert enc.counters["bands"] == 7
+    img[90:95, 1:3, 0] = 7                                    # only the last band
+    np.testing.assert_array_equal(_png_pixels(enc.encode(img)), img[..., :3])
+    assert enc.counters["bands"] == 8 and enc.counters["bands_kept"] == 6
+
+
+def _many():
+    t = np.arange(1000) / 100
+    joints = [f"j{i}" for i in range(5)]
+    ang = {j: np.c_[np.sin(t + i), np.cos(2 * t + i), t] * (10 + 5 * i) for i, j in enumerate(joints)}
+    sing = {j: (t > 2 + i) & (t < 3 + i) for i, j in enumerate(joints)}
+    p = AnglePlots(joints, t, ang, truth={j: a + 3 for j, a in ang.items()}, singular=sing)
+    return t, ang, sing, p
+
+
+def test_partial_redraws_match_a_full_redraw_pixel_for_pixel():
+    t, ang, sing, p = _many()
+    for step in range(4):
+        new = dict(ang, j1=ang["j1"] * (1 + step % 2), j3=ang["j3"] + 60 * (step % 2))
+        p.update(new, singular=dict(sing, j4=(t > step) & (t < step + 1)))
+        p.set_frame(100 * step)
+        np.testing.assert_array_equal(_png_pixels(p.image.value),
+                                      np.asarray(p.figure.canvas.buffer_rgba())[..., :3])
+    shown = np.asarray(p.figure.canvas.buffer_rgba()).copy()
+    p.redraw()
+    np.testing.assert_array_equal(np.asarray(p.figure.canvas.buffer_rgba()), shown)
+
+
+def test_only_changed_axes_are_redrawn():
+    t, ang, sing, p = _many()
+    before = p.counters["line_draws"]
+    p.update(dict(ang, j2=ang["j2"] + 1.0), singular=sing)
+    assert p.counters["line_draws"] == before + 1
+    p.update(dict(ang, j2=ang["j2"] + 1.0), singular=sing)     # nothing new
+    assert p.counters["line_draws"] == before + 1
+    assert p.counters["full_draws"] == 1
+
+
+def test_y_limits_grow_at_once_and_do_not_flip_back_and_forth():
+    t, ang, sing, p = _many()
+    ax = p.axes["j0"]
+    lo, hi = ax.get_ylim()
+    assert lo % 10 == 0 and hi % 10 == 0
+    big = dict(ang, j0=ang["j0"] * 4)
+    p.update(big, singular=sing)
+    grown = ax.get_ylim()
+    assert grown[0] < lo and grown[1] > hi
+    for _ in range(6):                      # a slider moved back and forth
+        p.update(ang, singular=sing)
+        assert ax.get_ylim() == grown
+        p.update(big, singular=sing)
+        assert ax.get_ylim() == grown
+    for k in range(AnglePlots.SHRINK_AFTER):   # moved among small values: shrinks in the end
+        p.update(dict(ang, j0=ang["j0"] + 0.01 * k), singular=sing)
+    assert ax.get_ylim() == (lo, hi)

@@ -21,13 +21,14 @@ browser; the plots are PNG images rendered by matplotlib's Agg backend.
 from .controls import CommandStepper, FrameScrubber, ParamSliders, ScriptView, widget_count
 from .data import MotionData
 from .explorer import Explorer
-from .plots import AnglePlots, runs
+from .plots import AnglePlots, BandedPNG, runs
 from .scene import Scene
 from .static import plot_frame, plot_frames
 
 __all__ = [
     "Explorer", "Scene", "AnglePlots", "FrameScrubber", "CommandStepper", "ParamSliders",
-    "ScriptView", "MotionData", "plot_frame", "plot_frames", "scene", "angle_plots", "runs",
+    "ScriptView", "MotionData", "BandedPNG", "plot_frame", "plot_frames", "scene", "angle_plots",
+    "runs",
     "widget_count",
 ]
 

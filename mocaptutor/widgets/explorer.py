@@ -69,6 +69,10 @@ class Explorer:
         Marker labels in the scene (see :class:`Scene`).
     continuous_update : bool
         Re-run while a parameter slider is dragged (True) or on release (False).
+    sliders : list of str, optional
+        Which parameters get a slider, in this order (default: every ``param``
+        of the script). The others keep their values (``params`` or the
+        script's); :meth:`set_param` accepts only parameters with a slider.
     plots : bool
         Show the angle plots.
     run_kwargs : dict, optional
@@ -100,15 +104,16 @@ class Explorer:
         ``runs``, ``param_changes``, ``frame_changes``, ``steps``, ``errors``.
     timings : dict of str to float
         Seconds of the last update: ``run`` (processor), ``scene`` (building and
-        sending the buffers), ``plots`` (redrawing), ``total``.
+        sending the buffers), ``plots`` (angles and redrawing), ``readout``
+        (the table of angles), ``total``.
     history : list of dict
-        One record per update: ``{"kind", "run", "scene", "plots", "total"}``
-        (the last 1000).
+        One record per update: ``{"kind", "run", "scene", "plots", "readout",
+        "total"}`` (the last 1000).
     """
 
     def __init__(self, script, trial, truth=None, params=None, joints=None, frame=0,
                  width=640, height=460, labels="auto", continuous_update=False, plots=True,
-                 run_kwargs=None, up="auto"):
+                 run_kwargs=None, up="auto", sliders=None):
         import ipywidgets as widgets
 
         import mocaptutor as mt
@@ -122,7 +127,8 @@ class Explorer:
         self.params.update({k: float(v) for k, v in dict(params or {}).items()})
         self.counters = {"runs": 0, "param_changes": 0, "frame_changes": 0, "steps": 0,
                          "errors": 0}
-        self.timings = {"run": 0.0, "scene": 0.0, "plots": 0.0, "total": 0.0}
+        self.timings = {"run": 0.0, "scene": 0.0, "plots": 0.0, "readout": 0.0, "total": 0.0}
+        self._angle_cache = {}  # joint -> (child R, parent R, angles) of an earlier run
         self.history = []
         self.last_error = None
         self.commands = list(getattr(self.script, "commands", []))
@@ -146,10 +152,23 @@ class Explorer:
                                       on_change=self._frame_changed)
         self.stepper = CommandStepper(self.commands, getattr(self.script, "text", ""),
                                       k=self.k, on_change=self._step_changed)
-        self.sliders = ParamSliders(self.script.params, values=self.params,
+        shown = dict(self.script.params)
+        if sliders is not None:
+            unknown = [n for n in sliders if n not in shown]
+            if unknown:
+                raise KeyError(f"the script has no parameter {', '.join(map(repr, unknown))}; "
+                               f"it has {', '.join(shown) or 'none'}")
+            shown = {n: shown[n] for n in sliders}
+        self.sliders = ParamSliders(shown, values=self.params,
                                     on_change=self._param_changed,
                                     continuous_update=continuous_update)
 
+        self._joint_decls = {}
+        names = {a.name for a in getattr(self.script, "angle_outputs", [])}
+        for decl in getattr(self.script, "joints", []) or []:
+            name = getattr(decl, "name", None)
+            if name is not None and name not in names and hasattr(decl, "parent"):
+                self._joint_decls[name] = decl
         self.joints = list(joints) if joints is not None else self._default_joints()
         self.sequences = {j: self._sequence(j) for j in self.joints}
         self._truth = self._truth_angles()
@@ -213,10 +232,28 @@ class Explorer:
                 out[j] = np.asarray(a, dtype=float)
         return out
 
+    def _joint_angles(self, j):
+        """``result.angles(j)``, taken from an earlier run when the joint's frames are the very
+        same arrays (the runner re-uses unchanged commands' outputs, so a slider that moves
+        the knee leaves the arm's arrays, and hence its angles, as they were)."""
+        res = self.result
+        joint = self._joint_decls.get(j)
+        if joint is None:  # a named angle output, or not a joint: ask the run
+            return _safe(res.angles, j)
+        rc = _safe(res.orientation, j)
+        rp = _safe(res.orientation, joint.parent) if joint.parent else None
+        hit = self._angle_cache.get(j)
+        if hit is not None and rc is not None and hit[0] is rc and hit[1] is rp:
+            return hit[2]
+        a = _safe(res.angles, j)
+        if a is not None and rc is not None:
+            self._angle_cache[j] = (rc, rp, a)
+        return a
+
     def _angles(self):
         angles, singular = {}, {}
         for j in self.joints:
-            a = _safe(self.result.angles, j)
+            a = self._joint_angles(j)
             if a is not None:
                 angles[j] = a
             s = None
@@ -245,13 +282,15 @@ class Explorer:
         ).to_display(self.up)
 
     def _current_target(self):
-        if 0 < self.k <= len(self.commands):
+        """The marker the last shown command made, while stepping (None at the end: the
+        ring would only hide that marker's tripod)."""
+        if 0 < self.k < len(self.commands):
             return getattr(self.commands[self.k - 1], "target", None)
         return None
 
     def _record(self, kind, total):
         self.timings["total"] = total
-        rec = {"kind": kind, **{k: self.timings[k] for k in ("run", "scene", "plots")},
+        rec = {"kind": kind, **{k: self.timings[k] for k in ("run", "scene", "plots", "readout")},
                "total": total}
         self.history.append(rec)
         del self.history[:-1000]
@@ -267,7 +306,7 @@ class Explorer:
         t0 = time.perf_counter()
         self.counters["param_changes"] += 1
         self.params[name] = float(value)
-        self.timings.update(run=0.0, scene=0.0, plots=0.0)
+        self.timings.update(run=0.0, scene=0.0, plots=0.0, readout=0.0)
         try:
             result = self._run(previous=self.result)
         except Exception as exc:  # shown to the student; the last good state stays
@@ -299,7 +338,7 @@ class Explorer:
         t0 = time.perf_counter()
         self.counters["frame_changes"] += 1
         self.frame = int(frame)
-        self.timings.update(run=0.0, scene=0.0, plots=0.0)
+        self.timings.update(run=0.0, scene=0.0, plots=0.0, readout=0.0)
         t1 = time.perf_counter()
         self.scene.set_frame(self.frame)
         self.timings["scene"] = time.perf_counter() - t1
@@ -314,7 +353,7 @@ class Explorer:
         t0 = time.perf_counter()
         self.counters["steps"] += 1
         self.k = int(k)
-        self.timings.update(run=0.0, scene=0.0, plots=0.0)
+        self.timings.update(run=0.0, scene=0.0, plots=0.0, readout=0.0)
         try:
             self._refresh_scene()
         except Exception as exc:
@@ -322,10 +361,11 @@ class Explorer:
         self._record("step", time.perf_counter() - t0)
 
     def _update_readout(self):
+        t0 = time.perf_counter()
         i = self.frame
         rows = []
         for j in self.joints:
-            a = _safe(self.result.angles, j)
+            a = self._joint_angles(j)
             seq = self.sequences.get(j, "ZXY")
             if a is None:
                 continue
@@ -338,6 +378,7 @@ class Explorer:
         self.readout.value = (f'<table class="mt-angle-readout" style="font-family:monospace">'
                               f'<caption style="text-align:left">angles at frame {i}</caption>'
                               f'{"".join(rows)}</table>') if rows else ""
+        self.timings["readout"] = time.perf_counter() - t0
 
     # --- the same paths from Python ----------------------------------------------------------
     def set_param(self, name, value):

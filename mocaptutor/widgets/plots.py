@@ -7,20 +7,30 @@ JupyterLab and Notebook, and the same widget can be redrawn as often as a
 slider moves. The Figure, its axes and lines are made once; an update changes
 the line data, the shaded singular spans and the cursor, then re-renders.
 
-Rendering is layered (matplotlib "blitting"): the axes, ticks, titles and
-legends are drawn once and kept as a bitmap; an update draws only the lines and
-shaded spans over it, and a frame change only the cursor over a bitmap that
-also holds the lines. The y limits move in steps of 10 degrees and only when
-the data leaves them, so most slider moves need no full redraw.
+Rendering is layered (matplotlib "blitting") and per axes: the axes, ticks,
+titles and legends are drawn once and kept as a bitmap; the shaded spans and the
+truth go into a second layer, the angle lines into a third, and the cursor is
+drawn last. An update redraws only the layers that changed, and only in the axes
+whose data changed (a slider that moves the knee leaves the arm plots alone); a
+frame change redraws only the cursors. The y limits grow in steps of 10 degrees
+as soon as the data leaves them but shrink only after several updates in a row
+found them far too wide, so a slider moved back and forth does not make the
+axes jump (and need a full redraw) on every move.
+
+The PNG is written here rather than by matplotlib or PIL: the image is cut into
+bands of rows, each band deflated on its own, and a band whose pixels did not
+change keeps its compressed bytes. Encoding then costs in proportion to what
+changed.
 """
 from __future__ import annotations
 
-import io
+import struct
 import time
+import zlib
 
 import numpy as np
 
-__all__ = ["AnglePlots", "runs"]
+__all__ = ["AnglePlots", "BandedPNG", "runs"]
 
 _COMPONENT_COLOURS = ("#d62728", "#2ca02c", "#1f5fd4")
 
@@ -49,6 +59,94 @@ def runs(mask) -> list:
     starts = np.flatnonzero(d == 1)
     stops = np.flatnonzero(d == -1)
     return list(zip(starts.tolist(), stops.tolist()))
+
+
+def _chunk(kind: bytes, data: bytes) -> bytes:
+    return (struct.pack(">I", len(data)) + kind + data
+            + struct.pack(">I", zlib.crc32(kind + data) & 0xFFFFFFFF))
+
+
+class BandedPNG:
+    """PNG encoder that re-compresses only the bands of rows that changed.
+
+    The image is cut into bands of ``band`` rows. Each band is deflated on its
+    own (a raw deflate stream flushed to a byte boundary), and the pieces are
+    joined into one zlib stream, which is valid PNG data. A band whose pixels
+    are the same as in the previous call keeps its compressed bytes.
+
+    Parameters
+    ----------
+    band : int
+        Rows per band.
+    level : int
+        zlib compression level (1: fastest).
+
+    Attributes
+    ----------
+    counters : dict of str to int
+        ``images`` encoded, ``bands`` compressed, ``bands_kept``.
+    """
+
+    _END = zlib.compressobj(1, zlib.DEFLATED, -15).flush(zlib.Z_FINISH)  # final empty block
+
+    def __init__(self, band=24, level=1):
+        self.band = int(band)
+        self.level = int(level)
+        self._last = None    # the previous image, (H, W, 3) uint8
+        self._packed = []    # per band: deflated rows
+        self._adler = []     # per band: (adler32 of its rows, length)
+        self.counters = {"images": 0, "bands": 0, "bands_kept": 0}
+
+    def encode(self, rgb) -> bytes:
+        """PNG bytes of an image.
+
+        Parameters
+        ----------
+        rgb : ndarray, shape (H, W, 3) or (H, W, 4), uint8
+            Rows from the top; a fourth (alpha) channel is dropped.
+
+        Returns
+        -------
+        bytes
+        """
+        img = np.asarray(rgb)[..., :3]
+        h, w = img.shape[:2]
+        if self._last is None or self._last.shape != img.shape:
+            self._last = np.zeros(img.shape, dtype=np.uint8)
+            n = -(-h // self.band) if h else 0
+            self._packed, self._adler = [None] * n, [None] * n
+        adler = 1
+        for b in range(len(self._packed)):
+            rows = slice(b * self.band, (b + 1) * self.band)
+            if self._packed[b] is None or not np.array_equal(img[rows], self._last[rows]):
+                self._last[rows] = img[rows]
+                part = self._last[rows]
+                raw = np.zeros((part.shape[0], 1 + 3 * w), dtype=np.uint8)  # filter 0: None
+                raw[:, 1:] = part.reshape(part.shape[0], -1)
+                raw = raw.tobytes()
+                c = zlib.compressobj(self.level, zlib.DEFLATED, -15, 9, zlib.Z_RLE)
+                self._packed[b] = c.compress(raw) + c.flush(zlib.Z_SYNC_FLUSH)
+                self._adler[b] = (zlib.adler32(raw), len(raw))
+                self.counters["bands"] += 1
+            else:
+                self.counters["bands_kept"] += 1
+            adler = _adler32_combine(adler, *self._adler[b])
+        data = b"".join([b"\x78\x01", *self._packed, self._END, struct.pack(">I", adler)])
+        self.counters["images"] += 1
+        return (b"\x89PNG\r\n\x1a\n"
+                + _chunk(b"IHDR", struct.pack(">IIBBBBB", w, h, 8, 2, 0, 0, 0))
+                + _chunk(b"IDAT", data) + _chunk(b"IEND", b""))
+
+
+def _adler32_combine(a1: int, a2: int, len2: int) -> int:
+    """Adler-32 of two byte strings joined, from the checksums of each (zlib's adler32_combine)."""
+    base = 65521
+    rem = len2 % base
+    s1 = a1 & 0xFFFF
+    s2 = (rem * s1) % base
+    s1 = (s1 + (a2 & 0xFFFF) + base - 1) % base
+    s2 = (s2 + (a1 >> 16) + (a2 >> 16) + base - rem) % base
+    return s1 | (s2 << 16)
 
 
 class AnglePlots:
@@ -85,11 +183,16 @@ class AnglePlots:
         The widget that shows the figure.
     lines, truth_lines : dict of str to list of matplotlib.lines.Line2D
     counters : dict of str to int
-        ``full_draws`` (everything), ``draws`` (lines over the kept axes),
+        ``full_draws`` (the whole figure), ``axes_draws`` (one axes with its
+        ticks and labels, after its y limits changed), ``draws`` (renders of
+        the image), ``line_draws`` (axes whose angle lines were redrawn),
         ``cursor_draws`` (cursor only).
     timings : dict of str to float
         Seconds of the last ``draw`` and ``cursor`` render.
     """
+
+    #: Updates in a row that must find the y range far too wide before it shrinks.
+    SHRINK_AFTER = 3
 
     def __init__(self, joints, time, angles, sequences=None, truth=None, singular=None,
                  frame=0, width=7.0, dpi=80, row_height=1.6, ncols=None):
@@ -135,11 +238,21 @@ class AnglePlots:
             for ax in axs:
                 ax.set_xlim(self.time[0], self.time[-1])
         self.image = widgets.Image(format="png", layout=widgets.Layout(max_width="100%"))
-        self.counters = {"full_draws": 0, "draws": 0, "cursor_draws": 0}
+        self.counters = {"full_draws": 0, "axes_draws": 0, "draws": 0, "line_draws": 0,
+                         "cursor_draws": 0}
         self.timings = {"draw": 0.0, "cursor": 0.0}
-        self._axes_bitmap = None   # axes, ticks, titles, legends
-        self._lines_bitmap = None  # ... plus spans and lines
-        self._stale_axes = True
+        self._png = BandedPNG()
+        # what each layer was drawn from, per joint (None: must be redrawn)
+        self._data = {j: None for j in self.joints}       # (F, 3) angles shown
+        self._mask = {j: None for j in self.joints}       # (F,) shaded frames
+        self._shrink_votes = {j: 0 for j in self.joints}
+        self._fitted = set()                              # joints whose limits were fitted
+        self._full = True                                 # everything must be drawn
+        self._stale_static = set(self.joints)             # ticks/limits changed
+        self._stale_base = set(self.joints)               # spans or truth changed
+        self._stale_lines = set(self.joints)              # angle lines changed
+        self._static, self._base, self._with_lines = {}, {}, {}
+        self._cursor_at = {}                              # frame whose cursor is shown
         self.frame = int(frame)
         self.update(angles, truth=truth, singular=singular, draw=False)
         self.set_frame(frame, draw=False)
@@ -148,6 +261,9 @@ class AnglePlots:
     # --- data ---------------------------------------------------------------------------
     def update(self, angles, truth=None, singular=None, draw=True):
         """Replace the plotted angles (and truth, and shaded frames) in place.
+
+        Only the axes whose angles, truth or shading differ from what they show
+        are redrawn.
 
         Parameters
         ----------
@@ -163,44 +279,71 @@ class AnglePlots:
         for j, ax in self.axes.items():
             a = angles.get(j)
             a = np.full((f, 3), np.nan) if a is None else np.asarray(a, float)
-            for k, line in enumerate(self.lines[j]):
-                line.set_ydata(a[:, k])
+            if not _same(a, self._data[j]):
+                for k, line in enumerate(self.lines[j]):
+                    line.set_ydata(a[:, k])
+                self._data[j] = a
+                self._stale_lines.add(j)
+            fit_all = False
             if truth is not None:
                 tr = truth.get(j)
                 tr = np.full((f, 3), np.nan) if tr is None else np.asarray(tr, float)
                 for k, line in enumerate(self.truth_lines[j]):
                     line.set_ydata(tr[:, k])
-            for span in self._spans[j]:
-                span.remove()
-            self._spans[j] = []
+                self._stale_base.add(j)
+                fit_all = True
             mask = None if singular is None else singular.get(j)
-            if mask is not None and f:
-                dt = float(np.median(np.diff(self.time))) if f > 1 else 1.0
-                for s, e in runs(mask):
-                    self._spans[j].append(ax.axvspan(self.time[s] - dt / 2,
-                                                     self.time[e - 1] + dt / 2,
-                                                     color="#999999", alpha=0.3, lw=0,
-                                                     animated=True))
-            self._fit_ylim(j, ax)
+            mask = None if mask is None or not f else np.asarray(mask, dtype=bool)
+            if mask is not None and not mask.any():
+                mask = None
+            if not _same(mask, self._mask[j]):
+                self._set_spans(j, ax, mask)
+                self._stale_base.add(j)
+            if fit_all or j in self._stale_lines:
+                self._fit_ylim(j, ax, reset=fit_all)
         if draw:
             self.draw()
 
-    def _fit_ylim(self, j, ax):
+    def _set_spans(self, j, ax, mask):
+        for span in self._spans[j]:
+            span.remove()
+        self._spans[j] = []
+        self._mask[j] = mask
+        if mask is None:
+            return
+        f = self.time.size
+        dt = float(np.median(np.diff(self.time))) if f > 1 else 1.0
+        for s, e in runs(mask):
+            self._spans[j].append(ax.axvspan(self.time[s] - dt / 2, self.time[e - 1] + dt / 2,
+                                             color="#999999", alpha=0.3, lw=0, animated=True))
+
+    def _fit_ylim(self, j, ax, reset=False):
+        """Limits in steps of 10 degrees: grow at once, shrink only when far too wide for
+        :attr:`SHRINK_AFTER` updates in a row (a slider moved back and forth keeps them)."""
         ys = [ln.get_ydata() for ln in (*self.lines[j], *self.truth_lines[j])]
         y = np.concatenate(ys) if ys else np.array([])
         y = y[np.isfinite(y)]
         if not y.size:
             return
         lo, hi = float(y.min()), float(y.max())
-        cur_lo, cur_hi = ax.get_ylim()
-        inside = cur_lo <= lo and hi <= cur_hi
-        if inside and (hi - lo) > 0.4 * (cur_hi - cur_lo):
-            return  # still a good fit: keep the axes bitmap
         new_lo = 10.0 * np.floor((lo - 2.0) / 10.0)
         new_hi = 10.0 * np.ceil((hi + 2.0) / 10.0)
+        cur_lo, cur_hi = ax.get_ylim()
+        if reset or j not in self._fitted:
+            self._fitted.add(j)  # first fit: take the data's limits
+        elif cur_lo <= lo and hi <= cur_hi:
+            if (new_hi - new_lo) > 0.5 * (cur_hi - cur_lo):
+                self._shrink_votes[j] = 0
+                return  # a good fit: keep the axes bitmap
+            self._shrink_votes[j] += 1
+            if self._shrink_votes[j] < self.SHRINK_AFTER:
+                return
+        else:  # grow only: keep the side that still holds the data
+            new_lo, new_hi = min(new_lo, cur_lo), max(new_hi, cur_hi)
+        self._shrink_votes[j] = 0
         if (new_lo, new_hi) != (cur_lo, cur_hi):
             ax.set_ylim(new_lo, new_hi)
-            self._stale_axes = True
+            self._stale_static.add(j)
 
     def set_frame(self, frame, draw=True):
         """Move the cursor to frame ``frame``; only the cursor is redrawn."""
@@ -210,50 +353,95 @@ class AnglePlots:
             for c in self.cursors.values():
                 c.set_xdata([x, x])
         if draw:
-            if self._lines_bitmap is None:
+            if self._full:
                 self.draw()
                 return
             t0 = time.perf_counter()
-            self.figure.canvas.restore_region(self._lines_bitmap)
-            self._draw_artists(self.cursors)
+            self._render()
             self.image.value = self._encode()
             self.counters["cursor_draws"] += 1
             self.timings["cursor"] = time.perf_counter() - t0
 
     # --- rendering ----------------------------------------------------------------------
-    def _draw_artists(self, groups):
-        for j, ax in self.axes.items():
-            item = groups[j]
-            for art in (item if isinstance(item, list) else [item]):
-                ax.draw_artist(art)
+    def _region(self, j):
+        """Pixel box of joint ``j``'s axes (a little wider: antialiased edges)."""
+        from matplotlib.transforms import Bbox
 
-    def _encode(self) -> bytes:
-        from PIL import Image as PILImage
+        return Bbox(self.axes[j].bbox.get_points() + np.array([[-2.0, -2.0], [2.0, 2.0]]))
 
-        rgba = np.asarray(self.figure.canvas.buffer_rgba())
-        buf = io.BytesIO()
-        PILImage.fromarray(rgba[..., :3]).save(buf, format="png", compress_level=1)
-        return buf.getvalue()
+    def _redraw_axes(self, j, renderer):
+        """Draw one axes (ticks, labels, legend) afresh over its own patch of the figure."""
+        ax = self.axes[j]
+        box = ax.get_tightbbox(renderer)
+        buf = np.asarray(self.figure.canvas.buffer_rgba())
+        h, w = buf.shape[:2]
+        x0, x1 = max(int(np.floor(box.x0)) - 1, 0), min(int(np.ceil(box.x1)) + 1, w)
+        y0, y1 = max(h - int(np.ceil(box.y1)) - 1, 0), min(h - int(np.floor(box.y0)) + 1, h)
+        from matplotlib.colors import to_rgba
 
-    def png(self) -> bytes:
-        """Render the figure (lines and cursor included) and return PNG bytes."""
+        face = np.round(255 * np.asarray(to_rgba(self.figure.get_facecolor()))).astype(np.uint8)
+        buf[y0:y1, x0:x1] = face
+        ax.draw(renderer)
+        self.counters["axes_draws"] += 1
+
+    def _render(self):
+        """Bring the canvas up to date, redrawing only the stale layers of stale axes."""
         canvas = self.figure.canvas
-        if self._stale_axes or self._axes_bitmap is None:
+        if self._full:
             canvas.draw()  # everything that is not animated
             if self.figure.get_layout_engine() is not None:
                 # keep the layout of the first draw: later draws are cheaper
                 self.figure.set_layout_engine("none")
-            self._axes_bitmap = canvas.copy_from_bbox(self.figure.bbox)
-            self._stale_axes = False
             self.counters["full_draws"] += 1
+            self._full = False
+            stale_static = set(self.joints)
         else:
-            canvas.restore_region(self._axes_bitmap)
-        self._draw_artists(self._spans)
-        self._draw_artists(self.truth_lines)
-        self._draw_artists(self.lines)
-        self._lines_bitmap = canvas.copy_from_bbox(self.figure.bbox)
-        self._draw_artists(self.cursors)
+            stale_static = self._stale_static & set(self.joints)
+            if stale_static:
+                renderer = canvas.get_renderer()
+                for j in stale_static:
+                    self._redraw_axes(j, renderer)
+        for j in stale_static:
+            self._static[j] = canvas.copy_from_bbox(self._region(j))
+        stale_base = self._stale_base | stale_static
+        for j in stale_base:
+            canvas.restore_region(self._static[j])
+            self._draw(j, self._spans[j])
+            self._draw(j, self.truth_lines[j])
+            self._base[j] = canvas.copy_from_bbox(self._region(j))
+        stale_lines = self._stale_lines | stale_base
+        for j in stale_lines:
+            canvas.restore_region(self._base[j])
+            self._draw(j, self.lines[j])
+            self._with_lines[j] = canvas.copy_from_bbox(self._region(j))
+            self._cursor_at.pop(j, None)
+            self.counters["line_draws"] += 1
+        for j in self.joints:
+            if self._cursor_at.get(j) != self.frame:
+                if j not in stale_lines:
+                    canvas.restore_region(self._with_lines[j])
+                self._draw(j, [self.cursors[j]])
+                self._cursor_at[j] = self.frame
+        self._stale_static, self._stale_base, self._stale_lines = set(), set(), set()
+
+    def _draw(self, j, artists):
+        ax = self.axes[j]
+        for art in artists:
+            ax.draw_artist(art)
+
+    def _encode(self) -> bytes:
+        return self._png.encode(np.asarray(self.figure.canvas.buffer_rgba()))
+
+    def png(self) -> bytes:
+        """Render the figure (lines and cursor included) and return PNG bytes."""
+        self._render()
         return self._encode()
+
+    def redraw(self):
+        """Draw everything afresh (e.g. after changing the figure by hand)."""
+        self._full = True
+        self._cursor_at = {}
+        self.draw()
 
     def draw(self):
         """Render the figure into :attr:`image`."""
@@ -264,3 +452,14 @@ class AnglePlots:
 
     def _repr_mimebundle_(self, **kwargs):
         return self.image._repr_mimebundle_(**kwargs)
+
+
+def _same(a, b) -> bool:
+    """Whether two optional arrays hold the same values (NaN equal to NaN)."""
+    if a is b:
+        return True
+    if a is None or b is None or a.shape != b.shape:
+        return False
+    if a.dtype == bool:
+        return bool(np.array_equal(a, b))
+    return bool(np.array_equal(a, b, equal_nan=True))

@@ -66,13 +66,16 @@ def tripod_segments(positions, orientations, size, park=(0.0, 0.0, 0.0)):
     r = np.asarray(orientations, dtype=float)
     f, m = p.shape[:2]
     p = _park(p, np.asarray(park, dtype=float))
-    ends = p[:, :, None, :] + size * np.swapaxes(r, -1, -2)  # (F, M, axis, xyz)
-    bad = ~np.all(np.isfinite(ends), axis=-1)
-    if np.any(bad):
-        ends = np.where(bad[..., None], p[:, :, None, :], ends)
     seg = np.empty((f, m, 3, 2, 3), dtype=np.float32)
     seg[:, :, :, 0, :] = p[:, :, None, :]
-    seg[:, :, :, 1, :] = ends
+    # end of axis a = origin + size * column a of R: (F, M, xyz, axis) -> (F, M, axis, xyz)
+    np.multiply(np.swapaxes(r, -1, -2), size, out=seg[:, :, :, 1, :], casting="same_kind")
+    seg[:, :, :, 1, :] += seg[:, :, :, 0, :]
+    ends = seg[:, :, :, 1, :]
+    bad = ~np.isfinite(ends)
+    if bad.any():  # an undefined axis collapses onto the origin
+        bad = bad.any(axis=-1)
+        ends[bad] = seg[:, :, :, 0, :][bad]
     return seg.reshape(f, m * 6, 3)
 
 
@@ -115,6 +118,29 @@ def _disc_texture(p3, n=32):
                           magFilter="LinearFilter", minFilter="LinearFilter")
 
 
+def _ring_texture(p3, n=64, width=0.07):
+    """An orange ring (thin, transparent inside and out) for the highlight sprite."""
+    yy, xx = np.mgrid[0:n, 0:n]
+    d = np.hypot(xx - (n - 1) / 2, yy - (n - 1) / 2) / (n / 2)   # 0 centre, 1 edge
+    img = np.zeros((n, n, 4), dtype=np.uint8)
+    img[..., :3] = (255, 153, 0)
+    alpha = np.clip(1.0 - np.abs(d - (1.0 - 1.5 * width)) / width, 0.0, 1.0)
+    img[..., 3] = (255 * alpha).astype(np.uint8)
+    return p3.DataTexture(data=img, format="RGBAFormat", type="UnsignedByteType",
+                          magFilter="LinearFilter", minFilter="LinearFilter")
+
+
+def _fill_gaps(series):
+    """Replace non-finite rows of an (F, 3) series by the nearest finite row before (or after)."""
+    ok = np.all(np.isfinite(series), axis=1)
+    if ok.all() or not ok.any():
+        return np.where(np.isfinite(series), series, 0.0)
+    idx = np.where(ok, np.arange(len(series)), 0)
+    np.maximum.accumulate(idx, out=idx)
+    idx[: np.argmax(ok)] = np.argmax(ok)
+    return series[idx]
+
+
 class Scene:
     """Interactive 3D view of a :class:`MotionData`.
 
@@ -137,12 +163,22 @@ class Scene:
         there are at most 40, else only the virtual ones.
     marker_size : float, optional
         Diameter of the real markers in data units; default 2.5 % of the size.
+    follow : bool
+        Keep the performer in view: the camera and its orbit centre move with
+        the performer (across the floor, not up and down) as the frame
+        changes. The student's own orbiting and zooming are kept.
 
     Attributes
     ----------
     renderer : pythreejs.Renderer
         The widget to display.
     tripods, bones, markers : pythreejs.LineSegments, pythreejs.LineSegments, pythreejs.Points
+    highlight_mesh : pythreejs.Sprite
+        A thin orange ring around the highlighted marker, wider than its
+        tripod so that it never hides it.
+    camera : pythreejs.PerspectiveCamera
+        Starts in front of and to the right of the performer at the first
+        frame, at a distance that shows the whole body.
     counters : dict of str to int
         ``frame_updates``, ``data_updates``.
     timings : dict of str to float
@@ -151,7 +187,7 @@ class Scene:
     """
 
     def __init__(self, data: MotionData, names=None, frame=0, width=640, height=480,
-                 tripod_size=None, labels="auto", marker_size=None):
+                 tripod_size=None, labels="auto", marker_size=None, follow=True):
         import pythreejs as p3
 
         self._p3 = p3
@@ -165,6 +201,7 @@ class Scene:
         self.counters = {"frame_updates": 0, "data_updates": 0}
         self.timings = {"prepare": 0.0, "send": 0.0}
         self.frame = 0
+        self.follow = bool(follow)
         self.highlighted = None
         park = np.array([self.centre[0], self.floor, self.centre[2]])
         self._park = park
@@ -202,10 +239,12 @@ class Scene:
             frustumCulled=False,
         )
         # --- highlight of the marker the current command made ----------------
-        self.highlight_mesh = p3.Mesh(
-            geometry=p3.SphereGeometry(radius=0.5 * self.tripod_size, widthSegments=12,
-                                       heightSegments=8),
-            material=p3.MeshBasicMaterial(color=_HIGHLIGHT_COLOUR, wireframe=True),
+        # a ring that faces the camera, drawn around (not over) the tripod
+        ring = 3.0 * self.tripod_size
+        self.highlight_mesh = p3.Sprite(
+            material=p3.SpriteMaterial(map=_ring_texture(p3), transparent=True,
+                                       depthTest=False, sizeAttenuation=True),
+            scale=(ring, ring, 1.0),
             visible=False,
         )
         # --- labels -----------------------------------------------------------
@@ -214,6 +253,7 @@ class Scene:
         wanted = {"all": self.real_names + self.names, "virtual": self.names,
                   "real": self.real_names}.get(labels, [])
         self.label_sprites = {}
+        self._label_at = {}
         for name in wanted:
             virtual = name in self.names
             tex = p3.TextTexture(string=name, color="#1f3f8f" if virtual else "#505050",
@@ -238,10 +278,15 @@ class Scene:
         self.axes = p3.AxesHelper(size=0.15 * self.size,
                                   position=(float(self.centre[0] - 0.6 * self.size),
                                             self.floor, float(self.centre[2] + 0.6 * self.size)))
-        c = self.centre
-        d = 0.6 * self.travel + 1.9 * self.size
-        # front-right of the performer, who faces -Z
-        cam_pos = (float(c[0] + 0.55 * d), float(c[1] + 0.2 * d), float(c[2] - 0.8 * d))
+        # the camera frames the performer (not the whole walk) at the first frame: the
+        # middle of the body, from the front-right (the performer faces -Z)
+        self._centres = self._performer_centres(data)
+        start = int(np.clip(frame, 0, max(len(self._centres) - 1, 0)))
+        c = self._centres[start] if len(self._centres) else np.asarray(self.centre, float)
+        self._followed = np.array(c, dtype=float)
+        d = 2.6 * self.size
+        view = np.array([0.55, 0.25, -0.8])
+        cam_pos = tuple(float(v) for v in c + d * view / np.linalg.norm(view))
         # every material is unlit (basic), so the scene needs no lights
         self.camera = p3.PerspectiveCamera(position=cam_pos, up=(0, 1, 0), fov=40,
                                            aspect=width / height, near=self.size / 100,
@@ -263,6 +308,9 @@ class Scene:
     def update(self, data: MotionData, frame=None, highlight=None):
         """Show new data (new parameters, or the state after another command).
 
+        Only references to the arrays are kept; the buffers of the shown frame
+        are built from them (so an update costs the same for 100 or 100,000 frames).
+
         Parameters
         ----------
         data : MotionData
@@ -271,38 +319,74 @@ class Scene:
         frame : int, optional
             Frame to show; default the current one.
         highlight : str, optional
-            Virtual marker to ring (e.g. the one the current command made).
+            Virtual marker to ring (e.g. the one the current command made);
+            None: no ring.
         """
         t0 = time.perf_counter()
-        f = data.n_frames
-        nan3 = np.full((f, 3), np.nan)
-        nan33 = np.full((f, 3, 3), np.nan)
-        pos = np.stack([data.positions.get(k, nan3) for k in self.names], axis=1) \
-            if self.names else np.full((f, 1, 3), np.nan)
-        rot = np.stack([data.orientations.get(k, nan33) for k in self.names], axis=1) \
-            if self.names else np.full((f, 1, 3, 3), np.nan)
-        self._pos_all = pos
-        self._tripods_all = tripod_segments(pos, rot, self.tripod_size, self._park)
-        if self.bone_pairs:
-            par = np.stack([data.positions.get(p, nan3) for _, p in self.bone_pairs], axis=1)
-            chi = np.stack([data.positions.get(c, nan3) for c, _ in self.bone_pairs], axis=1)
-        else:
-            par = chi = np.full((f, 1, 3), np.nan)
-        self._bones_all = bone_segments(par, chi, self._park)
-        if self.real_names:
-            real = np.stack([data.real[k] for k in self.real_names], axis=1)
-        else:
-            real = np.full((f, 1, 3), np.nan)
-        self._real_all = _park(real, self._park).astype(np.float32)
-        self._label_src = {}
-        for name in self.label_sprites:
-            self._label_src[name] = data.positions.get(name, data.real.get(name, nan3))
-        self.n_frames = f
-        if highlight is not None or self.highlighted not in data.positions:
-            self.highlighted = highlight if highlight in data.positions else None
+        self.n_frames = data.n_frames
+        self._pos_src = [data.positions.get(k) for k in self.names]
+        self._rot_src = [data.orientations.get(k) for k in self.names]
+        self._bone_src = [(data.positions.get(p), data.positions.get(c))
+                          for c, p in self.bone_pairs]
+        self._real_src = [data.real.get(k) for k in self.real_names]
+        self._label_src = {name: data.positions.get(name, data.real.get(name))
+                           for name in self.label_sprites}
+        self.highlighted = highlight if highlight in data.positions else None
         self.timings["prepare"] = time.perf_counter() - t0
         self.counters["data_updates"] += 1
         self.set_frame(self.frame if frame is None else frame, _count=False)
+
+    def _performer_centres(self, data):
+        """Middle of the performer in every frame, shape (F, 3): the median of the markers
+        across the floor, half a body above the floor."""
+        arrays = list(data.real.values()) or list(data.positions.values())
+        f = data.n_frames
+        if not arrays or not f:
+            return np.tile(np.asarray(self.centre, float), (f, 1))
+        p = np.stack(arrays, axis=1)
+        import warnings
+
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", RuntimeWarning)  # frames with no marker
+            c = np.nanmedian(p, axis=1)
+        c = _fill_gaps(c)
+        c[:, 1] = self.floor + 0.5 * self.size
+        return c
+
+    def _follow(self, i):
+        """Move the camera and its orbit centre along with the performer."""
+        if not len(self._centres):
+            return
+        c = self._centres[min(i, len(self._centres) - 1)]
+        delta = c - self._followed
+        delta[1] = 0.0
+        if np.abs(delta).max() < 0.02 * self.size:
+            return
+        self._followed = self._followed + delta
+        self.camera.position = tuple(float(a + b) for a, b in zip(self.camera.position, delta))
+        self.controls.target = tuple(float(a + b) for a, b in zip(self.controls.target, delta))
+
+    @staticmethod
+    def _rows(series, i, shape):
+        """Row ``i`` of each array in ``series`` (NaN for a missing one), stacked."""
+        out = np.full((max(len(series), 1), *shape), np.nan)
+        for n, a in enumerate(series):
+            if a is not None:
+                out[n] = a[i]
+        return out
+
+    def frame_buffers(self, frame):
+        """Vertex arrays of one frame: ``tripods`` (M*6, 3), ``bones`` (B*2, 3), ``markers``
+        (N, 3), float32, with undefined markers collapsed (see :func:`tripod_segments`)."""
+        i = int(frame)
+        pos = self._rows(self._pos_src, i, (3,))
+        rot = self._rows(self._rot_src, i, (3, 3))
+        tripods = tripod_segments(pos[None], rot[None], self.tripod_size, self._park)[0]
+        par = self._rows([p for p, _ in self._bone_src], i, (3,))
+        chi = self._rows([c for _, c in self._bone_src], i, (3,))
+        bones = bone_segments(par[None], chi[None], self._park)[0]
+        markers = _park(self._rows(self._real_src, i, (3,)), self._park).astype(np.float32)
+        return {"tripods": tripods, "bones": bones, "markers": markers, "positions": pos}
 
     def set_frame(self, frame, _count=True):
         """Show frame ``frame`` (0-based) by replacing the buffer arrays in place.
@@ -315,28 +399,36 @@ class Scene:
         i = int(np.clip(frame, 0, max(self.n_frames - 1, 0)))
         self.frame = i
         if self.n_frames:
-            self._tripod_pos.array = np.ascontiguousarray(self._tripods_all[i])
-            self._bone_pos.array = np.ascontiguousarray(self._bones_all[i])
-            self._marker_pos.array = np.ascontiguousarray(self._real_all[i])
+            buf = self.frame_buffers(i)
+            self._tripod_pos.array = buf["tripods"]
+            self._bone_pos.array = buf["bones"]
+            self._marker_pos.array = buf["markers"]
             above = np.array([0.0, 0.05 * self.size, 0.0])
             below = np.array([0.0, -0.04 * self.size, 0.0])
             for name, sprite in self.label_sprites.items():
-                lift = above if name in self.names else below
-                p = self._label_src[name][i]
-                ok = bool(np.all(np.isfinite(p)))
+                src = self._label_src[name]
+                p = src[i] if src is not None else None
+                ok = p is not None and bool(np.all(np.isfinite(p)))
                 if ok:
-                    sprite.position = tuple(float(v) for v in p + lift)
+                    lift = above if name in self.names else below
+                    at = tuple(float(v) for v in p + lift)
+                    if at != self._label_at.get(name):  # unchanged labels send nothing
+                        sprite.position = at
+                        self._label_at[name] = at
                 if sprite.visible != ok:
                     sprite.visible = ok
             h = self.highlighted
             if h is not None:
-                p = self._pos_all[i, self.names.index(h)]
+                p = buf["positions"][self.names.index(h)]
                 ok = bool(np.all(np.isfinite(p)))
                 if ok:
                     self.highlight_mesh.position = tuple(float(v) for v in p)
-                self.highlight_mesh.visible = ok
+                if self.highlight_mesh.visible != ok:
+                    self.highlight_mesh.visible = ok
             elif self.highlight_mesh.visible:
                 self.highlight_mesh.visible = False
+            if self.follow:
+                self._follow(i)
         self.timings["send"] = time.perf_counter() - t0
         if _count:
             self.counters["frame_updates"] += 1
