@@ -207,7 +207,9 @@ def test_write_c3d_matches_result(walk_result, tmp_path):
     before = sha(WALK)
     write_c3d(walk_result, out)
     assert sha(WALK) == before
-    back = read_c3d(out)
+    # the file keeps the source's units (mm); read it back in the script's (in)
+    assert read_c3d(out).units == read_c3d(WALK).units == "mm"
+    back = read_c3d(out, units=walk_result.units)
     assert back.units == walk_result.units
     pts, ang, _ = result_points(walk_result)
     for k, v in pts.items():
@@ -223,19 +225,123 @@ def test_write_c3d_matches_result(walk_result, tmp_path):
     np.testing.assert_allclose(back["RKNE"], walk_result.trial["RKNE"], **F32)
 
     labels, frames, angles = read_with_c3d_package(out)
-    assert labels == back.labels + list(back.outputs)
+    src_labels, _, _ = read_with_c3d_package(WALK)
+    assert labels[: len(src_labels)] == src_labels  # the source's points first, in its order
+    assert sorted(labels) == sorted(back.labels + list(back.outputs))
     assert set(angles) == set(back.outputs) and "rknee_angles" in angles
     i = labels.index("rknee_Y")
-    np.testing.assert_allclose(frames[:, i, :3], back["rknee_Y"], **F32)
+    np.testing.assert_allclose(frames[:, i, :3] / 25.4, back["rknee_Y"], **F32)
     k = labels.index("rknee_angles")
     np.testing.assert_allclose(frames[:, k, :3], walk_result.angles("rknee"), **F32)
     assert labels.count("rknee") == 1
 
 
+def test_write_c3d_carries_over_analogs_force_plates_events_and_points(tmp_path, capsys):
+    """`run -o out.c3d` on a Nexus trial: its file plus the new points, nothing lost."""
+    import ezc3d
+
+    from mocaptutor import cli
+
+    src = PIG / "PiG_Motion3_FF.c3d"
+    script = ROOT / "data" / "scripts" / "chapter_on_pig_markers.mcs"
+    out = tmp_path / "out.c3d"
+    before = sha(src)
+    assert cli.main(["-q", "run", str(script), str(src), "-o", str(out)]) == 0, capsys.readouterr().err
+    assert sha(src) == before
+    a, b = ezc3d.c3d(str(src)), ezc3d.c3d(str(out))
+    assert a["data"]["analogs"].shape == (1, 34, 2930)
+    np.testing.assert_array_equal(b["data"]["analogs"], a["data"]["analogs"])
+    pa, pb = check_c3d(src).params, check_c3d(out).params
+    fp = [k for k in pa if k[0] == "FORCE_PLATFORM"]
+    assert len(fp) >= 6 and all(pb[k] == pa[k] for k in fp)
+    for k in [k for k in pa if k[0] in ("ANALOG", "MANUFACTURER", "TRIAL")] + [("EVENT", "TIMES"), ("POINT", "UNITS")]:
+        assert pb[k] == pa[k], k
+    n = a["data"]["points"].shape[1]
+    np.testing.assert_array_equal(b["data"]["points"][:, :n], a["data"]["points"])
+    t, back = read_c3d(src), read_c3d(out)
+    assert back.events == t.events and back.subject == t.subject and back.units == "mm"
+    for k in t.markers:
+        np.testing.assert_allclose(back[k], t[k], **F32)
+    for k in t.outputs:
+        np.testing.assert_array_equal(back.outputs[k], t.outputs[k])
+    result = mt.run(mt.load_script(script), t)
+    pts, ang, _ = result_points(result)
+    assert set(pts) <= set(back.markers) and set(ang) <= set(back.outputs)
+    for k, v in pts.items():
+        np.testing.assert_allclose(back[k], v, **F32)
+    for k, v in ang.items():
+        np.testing.assert_allclose(back.outputs[k], v, **F32)
+    # the independent reader: same labels, points and analog samples
+    import c3d
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        with open(out, "rb") as f:
+            r = c3d.Reader(f)
+            labels = [s.strip() for s in r.point_labels]
+            frames = list(r.read_frames())
+    assert labels == [s.strip() for s in b["parameters"]["POINT"]["LABELS"]["value"]]
+    np.testing.assert_array_equal(np.hstack([an for _, _, an in frames]), a["data"]["analogs"][0])
+    xyz = np.array([p[:, :3] for _, p, _ in frames])
+    i = labels.index(next(iter(pts)))
+    v = pts[labels[i]]
+    ok = ~np.isnan(v).any(axis=1)
+    np.testing.assert_allclose(xyz[ok, i], v[ok], **F32)
+
+
+def test_write_c3d_sub_range_cuts_the_analogs(tmp_path):
+    import ezc3d
+
+    src = PIG / "PiG_Motion3_FF.c3d"
+    t = read_c3d(src)
+    part = t.frames(50, 150)
+    result = mt.run(mt.load_script(ROOT / "data" / "scripts" / "chapter_on_pig_markers.mcs"), part)
+    out = tmp_path / "part.c3d"
+    write_c3d(result, out)
+    back = read_c3d(out)
+    assert (back.first_frame, back.n_frames) == (t.first_frame + 50, 100)
+    a, b = ezc3d.c3d(str(src)), ezc3d.c3d(str(out))
+    np.testing.assert_array_equal(b["data"]["analogs"], a["data"]["analogs"][:, :, 500:1500])
+    for k in t.markers:
+        np.testing.assert_allclose(back[k], t[k][50:150], **F32)
+    assert back.events == t.events
+    # every other frame: no analog sample matches a frame; built from the trial, with a warning
+    half = mt.run(mt.load_script(ROOT / "data" / "scripts" / "chapter_on_pig_markers.mcs"), t.frames(0, None, 2))
+    with pytest.warns(UserWarning, match="not carried over"):
+        write_c3d(half, tmp_path / "half.c3d")
+    assert read_c3d(tmp_path / "half.c3d").rate == 50
+
+
+def test_write_c3d_on_a_trial_without_a_file(walk_result, tmp_path):
+    t = read_c3d(WALK)
+    t.source = None
+    result = mt.run(mt.load_script(LEG), t)
+    out = tmp_path / "nofile.c3d"
+    write_c3d(result, out)
+    back = read_c3d(out)
+    assert back.units == "in" and "rknee_X" in back.markers
+
+
+def test_write_c3d_more_than_255_points(tmp_path):
+    result = mt.run(mt.load_script(ROOT / "data" / "scripts" / "chapter_on_cmu.mcs"), read_c3d(CMU))
+    out = tmp_path / "cmu.c3d"
+    write_c3d(result, out)
+    t, back = read_c3d(CMU), read_c3d(out)
+    assert back.prefix == t.prefix
+    for k in t.markers:
+        np.testing.assert_allclose(back[k], t[k], rtol=2e-7, atol=1e-3)
+    pts, _, _ = result_points(result)
+    for k, v in pts.items():
+        np.testing.assert_allclose(back[k], v, **F32)
+    labels, frames, _ = read_with_c3d_package(out)  # the `c3d` package reads LABELS, not LABELS2
+    assert labels == [t.prefix + s for s in back.labels[:255]]
+    assert frames.shape[1] == len(back.markers) + len(back.outputs) > 330
+
+
 def test_axis_length_parameter(walk_result, tmp_path):
     out = tmp_path / "a.c3d"
     write_c3d(walk_result, out, axis_length=1.0)
-    back = read_c3d(out)
+    back = read_c3d(out, units=walk_result.units)
     d = np.linalg.norm(back["root_X"] - back["root"], axis=1)
     assert np.allclose(d, 1.0, atol=1e-5)
 

@@ -280,6 +280,8 @@ def test_run_c3d_round_trip_with_two_readers(capsys, tmp_path):
 
     e = ezc3d.c3d(str(out))
     labels = [s.strip() for s in e["parameters"]["POINT"]["LABELS"]["value"]]
+    # the output keeps the input's units (mm); the script's are inches
+    assert e["parameters"]["POINT"]["UNITS"]["value"] == ["mm"]
     data = e["data"]["points"]
     angles_group = [s.strip() for s in e["parameters"]["POINT"]["ANGLES"]["value"]]
     with warnings.catch_warnings():
@@ -291,15 +293,16 @@ def test_run_c3d_round_trip_with_two_readers(capsys, tmp_path):
     assert c_labels == labels
     for k, v in {**pts, **ang}.items():
         i = labels.index(k)
-        np.testing.assert_allclose(data[:3, i, :].T, v, rtol=2e-7, atol=1e-4, equal_nan=True)
+        s = 1 / 25.4 if k in pts else 1.0  # points to inches; angles are degrees
+        np.testing.assert_allclose(data[:3, i, :].T * s, v, rtol=2e-7, atol=1e-4, equal_nan=True)
         ok = ~np.isnan(v).any(axis=1)
-        np.testing.assert_allclose(c_frames[ok, i, :], v[ok], rtol=2e-7, atol=1e-4)
+        np.testing.assert_allclose(c_frames[ok, i, :] * s, v[ok], rtol=2e-7, atol=1e-4)
     assert {f"{j.name}_angles" for j in result.joints} <= set(angles_group)
     for n in result.names:
         if n != "root":
             assert f"{n}_X" in labels
     # --param reached the script: the knee is 16 in below the hip
-    d = np.linalg.norm(data[:3, labels.index("rknee"), :] - data[:3, labels.index("rhips"), :], axis=0)
+    d = np.linalg.norm(data[:3, labels.index("rknee"), :] - data[:3, labels.index("rhips"), :], axis=0) / 25.4
     assert np.allclose(d, 15.0, atol=1e-4) or np.allclose(d, 16.0, atol=1e-4)
 
 
