@@ -1,0 +1,235 @@
+"""Reading C3D files into Trials (with ezc3d, after :func:`~mocaptutor.io.c3d_check.check_c3d`).
+
+Captured markers, and the virtual points a capture program such as Vicon Nexus
+stored with them, go to ``trial.markers``; points that the file lists as model
+outputs (``POINT:ANGLES``, ``FORCES``, ``MOMENTS``, ``POWERS``, ...) go to
+``trial.outputs``.
+"""
+from __future__ import annotations
+
+import os
+
+import numpy as np
+
+from ..errors import DataError
+from ..trial import Event, Trial, normalize_units
+from .c3d_check import check_c3d
+
+#: POINT parameters whose labels are model outputs rather than positions.
+OUTPUT_GROUPS = ("ANGLES", "FORCES", "MOMENTS", "POWERS", "SCALARS", "REACTIONS")
+
+# --------------------------------------------------------------------------- reading
+
+
+def read_c3d(path, units: str | None = None) -> Trial:
+    """Read a C3D file into a Trial.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+    units : str, optional
+        Convert the marker positions to these units (``'mm'``, ``'cm'``,
+        ``'m'``, ``'in'``). Model outputs are never converted.
+
+    Returns
+    -------
+    Trial
+        ``markers`` name -> (F, 3) positions; gaps (NaN, negative residual or a
+        point that is exactly (0, 0, 0)) are NaN. Subject prefixes such as
+        ``SteveWalk:`` are stripped from the labels and kept on ``prefix``.
+        ``outputs`` name -> (F, 3) for points listed in POINT:ANGLES, FORCES,
+        MOMENTS, POWERS... ``subject`` holds the numeric PROCESSING parameters,
+        ``events`` the EVENT group (times in seconds as stored in the file,
+        i.e. counted from the start of the capture: the event is at frame
+        number ``round(time * rate) + 1``).
+
+    Raises
+    ------
+    DataError
+        The file is missing, empty, truncated or inconsistent.
+
+    Examples
+    --------
+    >>> trial = read_c3d("data/real/btk_pig_lowerbody/PiG_Motion3_FF.c3d")  # doctest: +SKIP
+    >>> trial.rate, trial.units, trial.first_frame                          # doctest: +SKIP
+    (100.0, 'mm', 725)
+    """
+    import ezc3d
+
+    path = os.fspath(path)
+    if not os.path.isfile(path):
+        raise DataError(f"{path}: no such file")
+    check_c3d(path)
+    try:
+        c = ezc3d.c3d(path)
+    except Exception as exc:  # ezc3d raises RuntimeError, OSError, ValueError...
+        raise DataError(f"{path}: ezc3d could not read it: {exc}") from None
+    try:
+        return _trial_from_ezc3d(c, path, units)
+    except DataError:
+        raise
+    except (KeyError, ValueError, IndexError, TypeError) as exc:
+        raise DataError(f"{path}: unexpected C3D content: {exc}") from None
+
+
+def _param(c, group, name, default=None):
+    try:
+        return c["parameters"][group][name]["value"]
+    except KeyError:
+        return default
+
+
+def _strings(v) -> list:
+    if v is None:
+        return []
+    if isinstance(v, str):
+        return [v]
+    return [str(s) for s in v]
+
+
+def point_labels(c) -> list:
+    """All point labels of an ezc3d object, LABELS then LABELS2, LABELS3..., stripped."""
+    labels = _strings(_param(c, "POINT", "LABELS", []))
+    k = 2
+    while True:
+        more = _param(c, "POINT", f"LABELS{k}")
+        if more is None:
+            break
+        labels += _strings(more)
+        k += 1
+    return [s.strip() for s in labels]
+
+
+def _prefixes(c, labels) -> list:
+    """Subject label prefixes declared in SUBJECTS, or one common ``name:`` prefix."""
+    declared = [p.strip() for p in _strings(_param(c, "SUBJECTS", "LABEL_PREFIXES", [])) if p.strip()]
+    if declared:
+        return declared
+    with_colon = [s for s in labels if ":" in s]
+    if with_colon and len(with_colon) == len([s for s in labels if s]):
+        heads = {s.split(":", 1)[0] + ":" for s in with_colon}
+        if len(heads) == 1:
+            return list(heads)
+    return []
+
+
+def _strip(label, prefixes):
+    for p in prefixes:
+        if label.startswith(p):
+            return label[len(p) :]
+    return label
+
+
+def _unique(names):
+    seen = {}
+    out = []
+    for i, n in enumerate(names):
+        n = n or f"point{i + 1}"
+        base = n
+        k = 2
+        while n in seen:
+            n = f"{base}_{k}"
+            k += 1
+        seen[n] = True
+        out.append(n)
+    return out
+
+
+def _first_frame(c) -> int:
+    v = _param(c, "TRIAL", "ACTUAL_START_FIELD")
+    if v is not None and len(v) >= 2:
+        ff = int(v[0]) % 65536 + 65536 * (int(v[1]) % 65536)
+        if ff > 0:
+            return ff
+    return int(c["header"]["points"]["first_frame"]) + 1
+
+
+def _trial_from_ezc3d(c, path, units) -> Trial:
+    labels = point_labels(c)
+    pts = np.asarray(c["data"]["points"], dtype=float)
+    n_pts = pts.shape[1]
+    if len(labels) < n_pts:
+        labels += [""] * (n_pts - len(labels))
+    labels = labels[:n_pts]
+    prefixes = _prefixes(c, labels)
+    names = _unique([_strip(s, prefixes) for s in labels])
+
+    output_labels = set()
+    groups = set(OUTPUT_GROUPS)
+    for g in _strings(_param(c, "POINT", "TYPE_GROUPS", [])):
+        g = g.strip().upper()
+        if g and isinstance(_param(c, "POINT", g), list):
+            groups.add(g)
+    for g in groups:
+        for s in _strings(_param(c, "POINT", g, [])):
+            output_labels.add(_strip(s.strip(), prefixes))
+
+    try:
+        res = np.asarray(c["data"]["meta_points"]["residuals"], dtype=float)[0]
+    except (KeyError, IndexError):
+        res = np.zeros(pts.shape[1:])
+    xyz = pts[:3]
+    missing = np.isnan(xyz).any(axis=0) | (res < 0) | np.all(xyz == 0, axis=0)  # (P, F)
+
+    markers, outputs = {}, {}
+    for i, name in enumerate(names):
+        a = np.asfortranarray(xyz[:, i, :].T)  # a copy, one contiguous run per coordinate
+        if name in output_labels:
+            outputs[name] = a
+        else:
+            a[missing[i]] = np.nan
+            markers[name] = a
+
+    u = _strings(_param(c, "POINT", "UNITS", ["mm"]))
+    try:
+        file_units = normalize_units(u[0] if u and u[0].strip() else "mm")
+    except ValueError:
+        raise DataError(f"{path}: POINT:UNITS is {u[0]!r}, not a length unit") from None
+
+    rate = _param(c, "POINT", "RATE")
+    rate = float(rate[0]) if rate is not None and len(rate) else float(c["header"]["points"]["frame_rate"])
+
+    subject = {}
+    for name, p in c["parameters"].get("PROCESSING", {}).items():
+        if not isinstance(p, dict) or "value" not in p:
+            continue
+        v = p["value"]
+        if isinstance(v, np.ndarray) and v.size == 1 and np.issubdtype(v.dtype, np.number):
+            subject[name] = float(v.reshape(-1)[0])
+
+    events = []
+    used = _param(c, "EVENT", "USED")
+    n_ev = int(used[0]) if used is not None and len(used) else 0
+    if n_ev:
+        ev_labels = _strings(_param(c, "EVENT", "LABELS", []))
+        ev_ctx = _strings(_param(c, "EVENT", "CONTEXTS", []))
+        times = np.asarray(_param(c, "EVENT", "TIMES", np.zeros((2, 0))), dtype=float).reshape(2, -1)
+        for k in range(min(n_ev, times.shape[1])):
+            events.append(
+                Event(
+                    label=ev_labels[k].strip() if k < len(ev_labels) else "",
+                    time=float(times[0, k] * 60.0 + times[1, k]),
+                    context=ev_ctx[k].strip() if k < len(ev_ctx) else "",
+                )
+            )
+
+    up = None  # the lab's vertical, as the file's 3D viewer settings give it ("+Z" in Vicon files)
+    ys = _strings(_param(c, "POINT", "Y_SCREEN", []))
+    if ys and ys[0].strip().upper() in ("+X", "+Y", "+Z", "-X", "-Y", "-Z"):
+        up = ys[0].strip()[1].lower()
+
+    trial = Trial(
+        markers=markers,
+        rate=rate,
+        units=file_units,
+        up=up,
+        first_frame=_first_frame(c),
+        subject=subject,
+        outputs=outputs,
+        events=events,
+        prefix=prefixes[0] if prefixes else "",
+        source=path,
+    )
+    if units is not None:
+        trial = trial.to_units(units)
+    return trial
