@@ -142,3 +142,15 @@ def test_y_limits_grow_at_once_and_do_not_flip_back_and_forth():
     for k in range(AnglePlots.SHRINK_AFTER):   # moved among small values: shrinks in the end
         p.update(dict(ang, j0=ang["j0"] + 0.01 * k), singular=sing)
     assert ax.get_ylim() == (lo, hi)
+
+
+def test_axes_redrawn_with_wider_tick_labels_leave_nothing_behind():
+    t, ang, sing, p = _many()
+    p.update(dict(ang, j1=ang["j1"] * 30), singular=sing)   # "-1000" instead of "-20"
+    p.update(dict(ang, j1=ang["j1"] * 30 + 0.5), singular=sing)
+    for k in range(AnglePlots.SHRINK_AFTER):                # and back to narrow labels
+        p.update(dict(ang, j1=ang["j1"] + 0.01 * k), singular=sing)
+    assert p.counters["axes_draws"] >= 2
+    shown = np.asarray(p.figure.canvas.buffer_rgba()).copy()
+    p.redraw()
+    np.testing.assert_array_equal(np.asarray(p.figure.canvas.buffer_rgba()), shown)

@@ -253,6 +253,7 @@ class AnglePlots:
         self._stale_lines = set(self.joints)              # angle lines changed
         self._static, self._base, self._with_lines = {}, {}, {}
         self._cursor_at = {}                              # frame whose cursor is shown
+        self._tight = {}                                  # where each axes was last drawn
         self.frame = int(frame)
         self.update(angles, truth=truth, singular=singular, draw=False)
         self.set_frame(frame, draw=False)
@@ -371,17 +372,41 @@ class AnglePlots:
 
     def _redraw_axes(self, j, renderer):
         """Draw one axes (ticks, labels, legend) afresh over its own patch of the figure."""
+        from matplotlib.transforms import Bbox
+
         ax = self.axes[j]
+        # clear where it was drawn (its tick labels may have been wider) and where it goes
+        old = self._tight.get(j)
         box = ax.get_tightbbox(renderer)
+        if old is not None:
+            box = Bbox.union([old, box])
         buf = np.asarray(self.figure.canvas.buffer_rgba())
         h, w = buf.shape[:2]
-        x0, x1 = max(int(np.floor(box.x0)) - 1, 0), min(int(np.ceil(box.x1)) + 1, w)
-        y0, y1 = max(h - int(np.ceil(box.y1)) - 1, 0), min(h - int(np.floor(box.y0)) + 1, h)
+        # display coordinates (y up); never into a neighbour's own drawing
+        bx0, bx1, by0, by1 = box.x0 - 1, box.x1 + 1, box.y0 - 1, box.y1 + 1
+        me = ax.bbox
+        for k, other in self._tight.items():
+            if k == j:
+                continue
+            ob = self.axes[k].bbox
+            if other.y0 < me.y1 and me.y0 < other.y1:      # same row
+                if ob.x1 <= me.x0:
+                    bx0 = max(bx0, other.x1 + 2)
+                elif ob.x0 >= me.x1:
+                    bx1 = min(bx1, other.x0 - 2)
+            if other.x0 < me.x1 and me.x0 < other.x1:      # same column
+                if ob.y1 <= me.y0:
+                    by0 = max(by0, other.y1 + 2)
+                elif ob.y0 >= me.y1:
+                    by1 = min(by1, other.y0 - 2)
+        x0, x1 = max(int(np.floor(bx0)), 0), min(int(np.ceil(bx1)), w)
+        y0, y1 = max(h - int(np.ceil(by1)), 0), min(h - int(np.floor(by0)), h)
         from matplotlib.colors import to_rgba
 
         face = np.round(255 * np.asarray(to_rgba(self.figure.get_facecolor()))).astype(np.uint8)
         buf[y0:y1, x0:x1] = face
         ax.draw(renderer)
+        self._tight[j] = ax.get_tightbbox(renderer)
         self.counters["axes_draws"] += 1
 
     def _render(self):
@@ -395,6 +420,8 @@ class AnglePlots:
             self.counters["full_draws"] += 1
             self._full = False
             stale_static = set(self.joints)
+            renderer = canvas.get_renderer()
+            self._tight = {j: self.axes[j].get_tightbbox(renderer) for j in self.joints}
         else:
             stale_static = self._stale_static & set(self.joints)
             if stale_static:
