@@ -122,7 +122,7 @@ class Result:
     engine : str
     """
 
-    def __init__(self, script, trial, params, trace, state, reports, engine, trial_in=None):
+    def __init__(self, script, trial, params, trace, state, reports, engine, trial_in=None, previous=None):
         self.script = script
         self.trial = trial
         self._trial_in = trial_in
@@ -131,7 +131,10 @@ class Result:
         self._state = state
         self.reports = reports
         self.engine = engine
-        self._angles = {}
+        # angles computed, by (name, sequence, relative): (angles, gimbal, the arrays and numbers they
+        # came from). A re-run (previous=) hands its cache on: an entry whose orientation arrays are
+        # the very same objects (the command was re-used) and whose numbers are equal is still right.
+        self._angles = dict(previous._angles) if previous is not None else {}
 
     # --- the markers -------------------------------------------------------------------------
     @property
@@ -259,23 +262,29 @@ class Result:
 
     def _angle(self, name, sequence, relative):
         key = (name, sequence, relative)
-        if key in self._angles:
-            return self._angles[key]
         out = self._angle_output(name)
         if out is not None:
             Rd = self.orientation(out.distal)
             Rp = self.orientation(out.proximal) if (out.proximal and relative) else None
-            raw, gimbal = joint_angles(Rd, sequence or out.sequence, Rp, continuous=False)
-            offs = [_value(e, self.params, out, self.script) for e in out.offset] if out.offset else [0, 0, 0]
-            ang = np.stack([out.sign[n] * raw[:, out.order[n]] + offs[n] for n in range(3)], axis=1)
-            ang = unwrap_degrees(ang)
+            offs = tuple(_value(e, self.params, out, self.script) for e in out.offset) if out.offset else (0, 0, 0)
+            seq = sequence or out.sequence
         else:
             j = self.script.joint(name)
             seq = sequence or (j.sequence if j is not None else "ZXY")
             parent = j.parent if (j is not None and relative) else None
+            Rd = self.orientation(name)
             Rp = self.orientation(parent) if parent else None
-            ang, gimbal = joint_angles(self.orientation(name), seq, Rp)
-        self._angles[key] = (ang, gimbal)
+            offs = None
+        hit = self._angles.get(key)
+        if hit is not None and hit[2] is Rd and hit[3] is Rp and hit[4] == offs:
+            return hit[0], hit[1]
+        if out is not None:
+            raw, gimbal = joint_angles(Rd, seq, Rp, continuous=False)
+            ang = np.stack([out.sign[n] * raw[:, out.order[n]] + offs[n] for n in range(3)], axis=1)
+            ang = unwrap_degrees(ang)
+        else:
+            ang, gimbal = joint_angles(Rd, seq, Rp)
+        self._angles[key] = (ang, gimbal, Rd, Rp, offs)
         return ang, gimbal
 
     @property

@@ -141,13 +141,15 @@ def run(script, trial: Trial, params: dict | None = None, engine: str = "vector"
             plan.append((i, c, nums, "error" if default_policy == "error" else "flag", None))
         else:
             plan.append((i, c, nums, None, None))
+    reuse = None
     if engine == "vector":
         reuse = previous if (previous is not None and previous.trace is not None
                              and previous.script is script and previous._trial_in is trial_in) else None
         steps, state, reports = _run_vector(script, trial, plan, keep=trace or reuse is not None, previous=reuse)
     else:
         steps, state, reports = run_frames(script, trial, plan)
-    return Result(script, trial, values, steps if trace else None, state, reports, engine, trial_in=trial_in)
+    return Result(script, trial, values, steps if trace else None, state, reports, engine, trial_in=trial_in,
+                  previous=reuse)
 
 
 # --- the vectorised engine --------------------------------------------------------------------

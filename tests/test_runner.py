@@ -364,3 +364,15 @@ def test_collinear_and_coincident_frames_found_exactly_under_each_policy(policy,
         assert finite.all()  # 4: whole last good frame; 10, 15: last good second axis
     else:
         assert np.flatnonzero(~finite).tolist() == [4]  # no aim direction: a third point cannot help
+
+
+def test_rerun_hands_on_the_angles_of_unchanged_joints():
+    s = mt.parse_script(LEG)
+    t = hand_trial()
+    r1 = mt.run(s, t)
+    a_hip, a_knee, a_ankle = (r1.angles(j) for j in ("rhips", "rknee", "rankle"))
+    r2 = mt.run(s, t, params={"shin": 12}, previous=r1)
+    assert r2.angles("rhips") is a_hip and r2.angles("rknee") is a_knee  # same frames, same arrays
+    np.testing.assert_allclose(r2.angles("rankle"), mt.run(s, t, params={"shin": 12}).angles("rankle"))
+    r3 = mt.run(s, t, params={"thigh": 10}, previous=r1)
+    assert r3.angles("rknee") is not a_knee and r3.angles("rhips") is a_hip

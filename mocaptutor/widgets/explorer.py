@@ -128,7 +128,6 @@ class Explorer:
         self.counters = {"runs": 0, "param_changes": 0, "frame_changes": 0, "steps": 0,
                          "errors": 0}
         self.timings = {"run": 0.0, "scene": 0.0, "plots": 0.0, "readout": 0.0, "total": 0.0}
-        self._angle_cache = {}  # joint -> (child R, parent R, angles) of an earlier run
         self.history = []
         self.last_error = None
         self.commands = list(getattr(self.script, "commands", []))
@@ -163,12 +162,6 @@ class Explorer:
                                     on_change=self._param_changed,
                                     continuous_update=continuous_update)
 
-        self._joint_decls = {}
-        names = {a.name for a in getattr(self.script, "angle_outputs", [])}
-        for decl in getattr(self.script, "joints", []) or []:
-            name = getattr(decl, "name", None)
-            if name is not None and name not in names and hasattr(decl, "parent"):
-                self._joint_decls[name] = decl
         self.joints = list(joints) if joints is not None else self._default_joints()
         self.sequences = {j: self._sequence(j) for j in self.joints}
         self._truth = self._truth_angles()
@@ -233,22 +226,8 @@ class Explorer:
         return out
 
     def _joint_angles(self, j):
-        """``result.angles(j)``, taken from an earlier run when the joint's frames are the very
-        same arrays (the runner re-uses unchanged commands' outputs, so a slider that moves
-        the knee leaves the arm's arrays, and hence its angles, as they were)."""
-        res = self.result
-        joint = self._joint_decls.get(j)
-        if joint is None:  # a named angle output, or not a joint: ask the run
-            return _safe(res.angles, j)
-        rc = _safe(res.orientation, j)
-        rp = _safe(res.orientation, joint.parent) if joint.parent else None
-        hit = self._angle_cache.get(j)
-        if hit is not None and rc is not None and hit[0] is rc and hit[1] is rp:
-            return hit[2]
-        a = _safe(res.angles, j)
-        if a is not None and rc is not None:
-            self._angle_cache[j] = (rc, rp, a)
-        return a
+        """``result.angles(j)``; a re-run hands on the angles of joints whose frames it re-used."""
+        return _safe(self.result.angles, j)
 
     def _angles(self):
         angles, singular = {}, {}
