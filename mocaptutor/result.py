@@ -120,6 +120,9 @@ class Result:
     trace : list of Step or None
     reports : list of SingularReport
     engine : str
+    recomputed : list of int
+        Script indices of the commands this run computed; with ``previous=`` the
+        others were re-used unchanged (all of them, without it).
     """
 
     def __init__(self, script, trial, params, trace, state, reports, engine, trial_in=None, previous=None):

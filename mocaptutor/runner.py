@@ -145,11 +145,15 @@ def run(script, trial: Trial, params: dict | None = None, engine: str = "vector"
     if engine == "vector":
         reuse = previous if (previous is not None and previous.trace is not None
                              and previous.script is script and previous._trial_in is trial_in) else None
-        steps, state, reports = _run_vector(script, trial, plan, keep=trace or reuse is not None, previous=reuse)
+        steps, state, reports, computed = _run_vector(script, trial, plan, keep=trace or reuse is not None,
+                                                      previous=reuse)
     else:
         steps, state, reports = run_frames(script, trial, plan)
-    return Result(script, trial, values, steps if trace else None, state, reports, engine, trial_in=trial_in,
-                  previous=reuse)
+        computed = [i for i, *_ in plan]
+    result = Result(script, trial, values, steps if trace else None, state, reports, engine, trial_in=trial_in,
+                    previous=reuse)
+    result.recomputed = computed
+    return result
 
 
 # --- the vectorised engine --------------------------------------------------------------------
@@ -161,6 +165,7 @@ def _real(trial, name, F):
 
 
 def _run_vector(script, trial, plan, keep=True, previous=None):
+    computed = []  # script indices of the commands this run computed (the others were re-used)
     F = trial.n_frames
     state = {}
     steps = []
@@ -187,12 +192,13 @@ def _run_vector(script, trial, plan, keep=True, previous=None):
         else:
             p, R, s, new_s, rep = _vector_command(script, trial, c, nums, policy, tol, ins)
             version = next(_versions)
+            computed.append(i)
             if rep is not None:
                 reports.append(rep)
         state[c.target] = _Marker(p, R, s, version)
         if keep:
             steps.append(Step(i, c, p, R, s, new_s, key, version))
-    return steps, state, reports
+    return steps, state, reports, computed
 
 
 def _vector_command(script, trial, c, nums, policy, tol, ins):

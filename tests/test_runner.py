@@ -376,3 +376,12 @@ def test_rerun_hands_on_the_angles_of_unchanged_joints():
     np.testing.assert_allclose(r2.angles("rankle"), mt.run(s, t, params={"shin": 12}).angles("rankle"))
     r3 = mt.run(s, t, params={"thigh": 10}, previous=r1)
     assert r3.angles("rknee") is not a_knee and r3.angles("rhips") is a_hip
+
+
+def test_recomputed_lists_only_the_commands_downstream_of_a_change():
+    s = mt.parse_script(LEG)
+    t = hand_trial()
+    r1 = mt.run(s, t)
+    assert r1.recomputed == list(range(len(s.commands)))
+    r2 = mt.run(s, t, params={"shin": 12}, previous=r1)
+    assert [s.commands[i].text for i in r2.recomputed] == ["move rankle 0 -shin 0."]
