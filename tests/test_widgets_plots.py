@@ -154,3 +154,12 @@ def test_axes_redrawn_with_wider_tick_labels_leave_nothing_behind():
     shown = np.asarray(p.figure.canvas.buffer_rgba()).copy()
     p.redraw()
     np.testing.assert_array_equal(np.asarray(p.figure.canvas.buffer_rgba()), shown)
+
+
+def test_angle_colours_follow_the_axis_like_the_tripods():
+    from mocaptutor.widgets.plots import _colours
+
+    red, green, blue = "#d62728", "#2ca02c", "#1f5fd4"
+    assert _colours("ZXY") == [blue, red, green]
+    assert _colours("xyz") == [red, green, blue]
+    assert len(set(_colours("ZXZ"))) == 3

@@ -32,7 +32,21 @@ import numpy as np
 
 __all__ = ["AnglePlots", "BandedPNG", "runs"]
 
-_COMPONENT_COLOURS = ("#d62728", "#2ca02c", "#1f5fd4")
+_COMPONENT_COLOURS = ("#d62728", "#2ca02c", "#1f5fd4")  # x red, y green, z blue, as the tripods
+
+
+def _colours(seq: str) -> list:
+    """A colour for each angle of a sequence, by the axis it turns about (``'ZXY'``: blue, red, green).
+
+    A proper Euler sequence turns about its first axis twice; the third angle is then drawn grey.
+    """
+    seq = str(seq).upper()
+    if len(seq) != 3 or any(c not in "XYZ" for c in seq):
+        return list(_COMPONENT_COLOURS)
+    colours = [_COMPONENT_COLOURS["XYZ".index(c)] for c in seq]
+    if seq[0] == seq[2]:
+        colours[2] = "#7f7f7f"
+    return colours
 
 
 def runs(mask) -> list:
@@ -217,12 +231,13 @@ class AnglePlots:
         nan = np.full_like(self.time, np.nan)
         for j, ax in self.axes.items():
             seq = self.sequences[j]
+            colours = _colours(seq)
             self.lines[j] = [ax.plot(self.time, nan, color=c, lw=1.3, label=seq[k],
                                      animated=True)[0]
-                             for k, c in enumerate(_COMPONENT_COLOURS)]
+                             for k, c in enumerate(colours)]
             self.truth_lines[j] = [ax.plot(self.time, nan, color=c, lw=1.0, ls="--",
                                            alpha=0.8, animated=True)[0]
-                                   for c in _COMPONENT_COLOURS]
+                                   for c in colours]
             self.cursors[j] = ax.axvline(self.time[0] if self.time.size else 0,
                                          color="#555555", lw=0.8, animated=True)
             self._spans[j] = []
