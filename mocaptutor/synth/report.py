@@ -18,7 +18,7 @@ import re
 import numpy as np
 
 from .perform import perform
-from .scripts import script_path
+from ..paths import script_path
 
 __all__ = ["report", "angle_errors", "policy_scripts", "straight_leg_policies"]
 

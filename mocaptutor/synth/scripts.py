@@ -21,7 +21,7 @@ from __future__ import annotations
 from .body import Body
 from .markers import clusters
 
-__all__ = ["cluster_script", "script_path"]
+__all__ = ["cluster_script"]
 
 
 def _num(v: float) -> str:
@@ -79,18 +79,3 @@ def cluster_script(body: Body | None = None) -> str:
     for j in body.joints:
         lines.append(f"joint {j.name}" + (f" {j.parent}" if j.parent else "") + f" {j.sequence}")
     return "\n".join(lines) + "\n"
-
-
-def script_path(name: str):
-    """Path of a script shipped with mocaptutor (``'full_body'`` or ``'full_body.mcs'``).
-
-    Looks in the repository's ``data/scripts`` first, then in the installed package.
-    """
-    from pathlib import Path
-
-    fname = name if name.endswith(".mcs") else name + ".mcs"
-    here = Path(__file__).resolve()
-    for d in (here.parents[2] / "data" / "scripts", here.parents[1] / "scripts"):
-        if (d / fname).is_file():
-            return d / fname
-    raise FileNotFoundError(f"no script {fname} in data/scripts")
