@@ -307,7 +307,6 @@ def random(t, rng, body: Body, speed: float = 1.0) -> Pose:
     speed : float
         Scales the frequencies (1: between 0.1 and 0.8 Hz).
     """
-    F = len(t)
     ts = t * speed
     ang = {}
     for name, lim in LIMITS.items():
