@@ -3,7 +3,6 @@ import pytest
 from hypothesis import given, settings, strategies as st
 
 import mocaptutor as mt
-from mocaptutor.script.commands import Orient, Position, Move, Rotate, Copy, Chord
 
 # every command line printed in section 13.5, verbatim (punctuation and all)
 CHAPTER = """\

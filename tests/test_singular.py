@@ -1,6 +1,5 @@
 """orient's singular cases (section 13.5.3): exactly the degenerate frames, under each policy."""
 import numpy as np
-import pytest
 
 from mocaptutor.singular import orient_basis, runs, singular_measure, describe_frames, last_good_index
 
