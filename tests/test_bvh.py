@@ -193,3 +193,17 @@ def test_refuses_to_overwrite_the_trial(tmp_path):
     with pytest.raises(DataError, match="refusing"):
         write_bvh(result, src)
     assert src.read_bytes() == before
+
+
+def test_end_sites_continue_their_bone(tmp_path):
+    import re
+
+    perf = mt.synth.perform("walk", seconds=0.2, rate=60, seed=1)
+    r = mt.run(mt.load_script(ROOT / "data" / "scripts" / "full_body.mcs"), perf.trial)
+    out = tmp_path / "body.bvh"
+    write_bvh(r, out)
+    blocks = re.findall(r"OFFSET ([-\d. ]+)\n\s*CHANNELS 3 [^\n]+\n\s*End Site\n\s*\{\n\s*OFFSET ([-\d. ]+)", out.read_text())
+    assert len(blocks) >= 4  # toes, hands, head
+    for bone, end in blocks:
+        b, e = np.array(bone.split(), float), np.array(end.split(), float)
+        np.testing.assert_allclose(e, 0.25 * b, atol=1e-6)

@@ -17,8 +17,10 @@ Conventions
   it to Y-up with a rotation of -90° about X: lab ``(x, y, z)`` -> BVH
   ``(x, z, -y)``. Offsets do not change (they live in the parent's frame).
 - ``scale`` multiplies every length (e.g. 0.1 for mm -> cm).
-- Leaf joints get an ``End Site`` along their own -Y (the chapter's limb
-  direction) of a quarter of their bone's length (``end_length`` to change it).
+- Leaf joints get an ``End Site`` that continues their bone: along the
+  direction of their own offset (in the rest pose a joint's frame is its
+  parent's), a quarter of the bone's length (``end_length`` to change it);
+  a leaf with no length of its own points along -Y, the chapter's limb direction.
 - Frames where the pose is undefined (a joint singular or NaN) are handled by
   ``fill``: ``"hold"`` repeats the last good frame (the first good frame for
   leading bad ones), ``"interpolate"`` slerps rotations and interpolates the
@@ -201,12 +203,13 @@ def bvh_text(result, order="ZXY", scale=1.0, up="y", fill="hold", end_length=Non
         else:
             lines.append(f"{ind}  CHANNELS 3 {rot_channels}")
         if not j.children:
-            length = end_length
-            if length is None:
-                length = 0.25 * float(np.linalg.norm(offsets[name]))
+            bone = np.asarray(offsets[name], dtype=float)
+            norm = float(np.linalg.norm(bone))
+            direction = bone / norm if norm > 0 else np.array([0.0, -1.0, 0.0])
+            length = end_length if end_length is not None else 0.25 * norm
             lines.append(f"{ind}  End Site")
             lines.append(f"{ind}  {{")
-            lines.append(f"{ind}    OFFSET {_f(0.0)} {_f(-length)} {_f(0.0)}")
+            lines.append(f"{ind}    OFFSET " + " ".join(_f(v) for v in length * direction))
             lines.append(f"{ind}  }}")
         for c in j.children:
             emit(c, depth + 1)
