@@ -135,6 +135,8 @@ def run_frames(script, trial, plan):
     for i, c, nums, policy, tol in plan:
         p, R, s, new_s = outs[i]
         steps.append(Step(i, c, p, R, s, new_s, ()))
+        for a in (p, R, s, new_s):
+            a.flags.writeable = False
         state[c.target] = _Marker(p, R, s, i)
         if new_s.any():
             resolved = int((new_s & np.isfinite(R).all(axis=(1, 2))).sum()) if policy in ("hold", "fallback") else 0

@@ -173,7 +173,10 @@ class Result:
                 return st[name]
         if name in self.trial.markers:
             F = self.n_frames
-            return self.trial.markers[name], fr.identity(F), np.zeros(F, bool)
+            p = self.trial.markers[name].view()
+            s = np.zeros(F, bool)
+            p.flags.writeable = s.flags.writeable = False  # the captured data: never changed through a result
+            return p, fr.identity(F), s
         close = difflib.get_close_matches(name, self.names + self.trial.labels, n=3)
         hint = f"; did you mean {' or '.join(close)}?" if close else ""
         raise KeyError(f"no marker {name!r} in this result{hint}")

@@ -159,8 +159,16 @@ def run(script, trial: Trial, params: dict | None = None, engine: str = "vector"
 # --- the vectorised engine --------------------------------------------------------------------
 
 
+def _frozen(*arrays):
+    """Make outputs read-only: results share arrays (and captured markers), so none may be changed."""
+    for a in arrays:
+        if a is not None and a.flags.writeable:
+            a.flags.writeable = False
+
+
 def _real(trial, name, F):
-    p = trial.markers[name]  # column-major already (see Trial)
+    p = trial.markers[name].view()  # column-major already (see Trial); a read-only view of it
+    p.flags.writeable = False
     return _Marker(p, fr.identity(F), np.zeros(F, bool), name)
 
 
@@ -195,6 +203,7 @@ def _run_vector(script, trial, plan, keep=True, previous=None):
             computed.append(i)
             if rep is not None:
                 reports.append(rep)
+        _frozen(p, R, s, new_s)
         state[c.target] = _Marker(p, R, s, version)
         if keep:
             steps.append(Step(i, c, p, R, s, new_s, key, version))

@@ -385,3 +385,17 @@ def test_recomputed_lists_only_the_commands_downstream_of_a_change():
     assert r1.recomputed == list(range(len(s.commands)))
     r2 = mt.run(s, t, params={"shin": 12}, previous=r1)
     assert [s.commands[i].text for i in r2.recomputed] == ["move rankle 0 -shin 0."]
+
+
+def test_results_are_read_only_and_never_change_the_trial():
+    t = hand_trial()
+    before = {k: v.copy() for k, v in t.markers.items()}
+    for engine in ("vector", "frame"):
+        r = mt.run(LEG, t, engine=engine)
+        for n in r.names + ["RKNE"]:
+            for a in (r.position(n), r.orientation(n), r.singular(n)):
+                with pytest.raises(ValueError):
+                    a[...] = 0
+    for k, v in before.items():
+        np.testing.assert_array_equal(t.markers[k], v)
+    assert t.markers["RKNE"].flags.writeable  # the trial's own arrays stay the caller's
