@@ -28,7 +28,26 @@ def widget_count() -> int:
     return len(reg)
 
 
-class FrameScrubber:
+class _IntControl:
+    """What a frame scrubber and a command stepper share: an IntSlider whose moves are shown
+    (``_show``, given by the subclass) and passed to ``on_change``."""
+
+    def _changed(self, change):
+        self._show(int(change["new"]))
+        if self._on_change is not None:
+            self._on_change(int(change["new"]))
+
+    @property
+    def value(self) -> int:
+        """The slider's value (a frame, or a number of commands run)."""
+        return int(self.slider.value)
+
+    @value.setter
+    def value(self, v):
+        self.slider.value = int(v)
+
+
+class FrameScrubber(_IntControl):
     """A frame slider with a play button (the two are linked in the browser).
 
     Parameters
@@ -71,20 +90,6 @@ class FrameScrubber:
 
     def _show(self, i):
         self.readout.value = f"<code>t = {i / self.rate:7.3f} s</code>"
-
-    def _changed(self, change):
-        self._show(change["new"])
-        if self._on_change is not None:
-            self._on_change(int(change["new"]))
-
-    @property
-    def value(self) -> int:
-        """Current frame."""
-        return int(self.slider.value)
-
-    @value.setter
-    def value(self, i):
-        self.slider.value = int(i)
 
 
 class ScriptView:
@@ -137,7 +142,7 @@ class ScriptView:
         self.widget.value = self.render(line, done)
 
 
-class CommandStepper:
+class CommandStepper(_IntControl):
     """A slider over the script's marker commands: show the state after command k.
 
     k = 0 is before any command; k = n (the default) is the whole script.
@@ -199,20 +204,6 @@ class CommandStepper:
             cmd = self.commands[k - 1]
             text = html.escape(str(getattr(cmd, "text", cmd)).strip())
             self.caption.value = f"<code>{k}/{len(self.commands)}: {text}</code>"
-
-    def _changed(self, change):
-        self._show(int(change["new"]))
-        if self._on_change is not None:
-            self._on_change(int(change["new"]))
-
-    @property
-    def value(self) -> int:
-        """Commands run (k)."""
-        return int(self.slider.value)
-
-    @value.setter
-    def value(self, k):
-        self.slider.value = int(k)
 
 
 def slider_range(default):
