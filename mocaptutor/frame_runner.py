@@ -76,7 +76,12 @@ def run_frames(script, trial, plan):
             new_s = False
             if isinstance(c, Position):
                 t = nums[0]
-                p = P(c.m2) + t * (P(c.m3) - P(c.m2)) if t != 0.0 else P(c.m2).copy()
+                if t == 0.0:
+                    p = P(c.m2).copy()
+                elif t == 1.0:
+                    p = P(c.m3).copy()
+                else:
+                    p = P(c.m2) + t * (P(c.m3) - P(c.m2))
                 R = Rm(c.m2)
                 s = S(c.m2) or (S(c.m3) and t != 0.0)
             elif isinstance(c, Move):

@@ -154,8 +154,12 @@ def move(p: np.ndarray, R: np.ndarray, offset) -> np.ndarray:
                 out = np.add(p, step, out=step)
             else:
                 out += step
-    if out is None:  # move by zero: the same position
-        return p
+    if out is None:  # move by zero: the same position, except where the frame is undefined (NaN)
+        undefined = np.isnan(R[:, 0, 0])
+        if not undefined.any():
+            return p
+        out = np.array(p, order="F", copy=True)
+        out[undefined] = np.nan
     return out
 
 

@@ -3,7 +3,7 @@ import itertools
 
 import numpy as np
 import pytest
-from hypothesis import given, settings, strategies as st, HealthCheck
+from hypothesis import example, given, settings, strategies as st, HealthCheck
 
 import mocaptutor as mt
 from mocaptutor.singular import singular_measure
@@ -305,8 +305,9 @@ def random_script(draw):
     return "\n".join(lines)
 
 
-@settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=200, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(random_script(), st.integers(0, 2**31))
+@example(text="units in\nposition v0 M0 M0 0\norient v0 x+ M0 y+ M1\nmove v0 0 0 0", seed=0)
 def test_random_scripts_engines_agree_and_frames_are_rotations(text, seed):
     rng = np.random.default_rng(seed)
     F = 6
@@ -399,3 +400,17 @@ def test_results_are_read_only_and_never_change_the_trial():
     for k, v in before.items():
         np.testing.assert_array_equal(t.markers[k], v)
     assert t.markers["RKNE"].flags.writeable  # the trial's own arrays stay the caller's
+
+
+@pytest.mark.parametrize("engine", ["vector", "frame"])
+def test_an_undefined_frame_stays_undefined_through_a_zero_move_and_a_full_position(engine):
+    # the aim point on top of the origin leaves v0's frame undefined: moving it by nothing, or taking
+    # position ... 1 from it, must not bring a number back (found by the random-script property test)
+    rng = np.random.default_rng(0)
+    t = mt.Trial.from_arrays({n: rng.normal(size=(4, 3)) for n in REAL}, units="in")
+    text = ("units in\nposition v0 M0 M0 0\norient v0 x+ M0 y+ M1\nmove v0 0 0 0\n"
+            "position v1 v0 M2 1\nposition v2 M2 v0 1\n")
+    r = mt.run(text, t, engine=engine)
+    assert np.isnan(r.position("v0")).all() and r.singular("v0").all()
+    np.testing.assert_array_equal(r.position("v1"), t["M2"])  # all of the way to M2: M2 itself
+    assert np.isnan(r.position("v2")).all()
