@@ -127,36 +127,28 @@ def euler_from_matrix(R: np.ndarray, seq: str, continuous: bool = True):
 def _intrinsic(R: np.ndarray, seq: str):
     """Angles (radians) of R = R_i(a) R_j(b) R_k(c) for an upper-case sequence."""
     i, j, k3 = ("XYZ".index(c) for c in seq)
+    eps = 1.0 if (j - i) % 3 == 1 else -1.0  # parity of the axes (i, j, k)
     with np.errstate(invalid="ignore"):
         if i != k3:  # Cardan / Tait-Bryan: three different axes
             k = k3
-            eps = 1.0 if (j - i) % 3 == 1 else -1.0  # parity of (i, j, k)
             # atan2 rather than asin keeps the middle angle accurate near +-90 degrees
-            cb = np.sqrt(R[:, i, i] ** 2 + R[:, i, j] ** 2)
-            b = np.arctan2(eps * R[:, i, k], cb)
+            off = np.sqrt(R[:, i, i] ** 2 + R[:, i, j] ** 2)  # |cos b|
+            b = np.arctan2(eps * R[:, i, k], off)
             a = np.arctan2(-eps * R[:, j, k], R[:, k, k])
             c = np.arctan2(-eps * R[:, i, j], R[:, i, i])
-            gimbal = cb < GIMBAL_TOL
-            locked = cb < _LOCKED
-            if locked.any():
-                # a and c are tied: put the whole turn into a, c = 0
-                g = locked
-                a[g] = np.arctan2(eps * R[g, k, j], R[g, j, j])
-                c[g] = 0.0
         else:  # proper Euler: first axis = third axis
             k = 3 - i - j
-            eps = 1.0 if (j - i) % 3 == 1 else -1.0
-            sb = np.sqrt(R[:, i, j] ** 2 + R[:, i, k] ** 2)
-            b = np.arctan2(sb, R[:, i, i])
+            off = np.sqrt(R[:, i, j] ** 2 + R[:, i, k] ** 2)  # |sin b|
+            b = np.arctan2(off, R[:, i, i])
             a = np.arctan2(R[:, j, i], -eps * R[:, k, i])
             c = np.arctan2(R[:, i, j], eps * R[:, i, k])
-            gimbal = sb < GIMBAL_TOL
-            locked = sb < _LOCKED
-            if locked.any():
-                g = locked
-                # b = 0: R = R_i(a + c); b = pi: R = R_i(a - c) R_j(pi)
-                a[g] = np.arctan2(eps * R[g, k, j], R[g, j, j])
-                c[g] = 0.0
+        gimbal = off < GIMBAL_TOL
+        locked = off < _LOCKED
+        if locked.any():
+            # a and c are tied: put the whole turn into a, c = 0 (for proper Euler, b = 0 gives
+            # R = R_i(a + c) and b = pi gives R = R_i(a - c) R_j(pi); the same entries tell a)
+            a[locked] = np.arctan2(eps * R[locked, k, j], R[locked, j, j])
+            c[locked] = 0.0
     gimbal = gimbal & np.isfinite(b)
     return np.stack([a, b, c], axis=1), gimbal
 
