@@ -523,22 +523,22 @@ def _write_c3d_from_trial(result, path, axis_length, ins) -> None:
     trial = result.trial.to_units(units)
     points = dict(trial.markers)
     vpoints, angles, desc = result_points(result, axis_length)
-    for k, v in vpoints.items():
+
+    def add(k, v, suffix):
+        """Add a result point; a name the trial already uses gets ``suffix``. Returns the label."""
         if k in points:
-            k2 = f"{k}_v"
-            desc[k2] = desc.pop(k)
-            k = k2
+            desc[k + suffix] = desc.pop(k)
+            k += suffix
         points[k] = v
+        return k
+
+    for k, v in vpoints.items():
+        add(k, v, "_v")
     angle_labels = list(trial.outputs)
     for k, v in trial.outputs.items():
         points.setdefault(k, v)
     for k, v in angles.items():
-        if k in points:
-            k2 = f"{k}_angles"
-            desc[k2] = desc.pop(k)
-            k = k2
-        points[k] = v
-        angle_labels.append(k)
+        angle_labels.append(add(k, v, "_angles"))
     c = _ezc3d_from_points(
         points,
         trial.rate,
