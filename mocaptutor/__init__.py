@@ -3,12 +3,13 @@
 The public API::
 
     import mocaptutor as mt
-    script = mt.load_script("data/scripts/chapter_leg.mcs")
-    trial = mt.read_c3d("walk.c3d")            # or mt.synth.perform("walk").trial
+    script = mt.load_script("chapter_leg")     # a shipped script by name, or any .mcs file
+    trial = mt.data.trial("walk")              # a shipped trial; mt.read_c3d("my.c3d") for a file
     result = mt.run(script, trial)
     result.angles("rknee")
 
-The sub-packages ``synth`` (a synthetic performer with ground truth), ``io``
+``mt.data`` names the shipped trials, ``mt.paths`` says where the shipped
+files live. The sub-packages ``synth`` (a synthetic performer with ground truth), ``io``
 (C3D, BVH, CSV), ``calibrate`` (section 13.5.6) and ``widgets`` (JupyterLab
 views) are imported the first time they are used, so ``import mocaptutor``
 stays quick.
@@ -23,7 +24,7 @@ from .runner import Result, SingularReport, Step, run
 __version__ = "0.1.0"
 
 _LAZY_MODULES = ("synth", "io", "calibrate", "widgets", "measure", "skeleton", "frames", "angles",
-                 "singular", "lessons", "paths")
+                 "singular", "lessons", "paths", "data")
 _LAZY_NAMES = {"read_c3d": "io", "write_c3d": "io", "write_bvh": "io", "write_csv": "io",
                "write_trial": "io", "write_result": "io"}
 
@@ -40,5 +41,5 @@ __all__ = [
     "parse_script", "load_script", "lint", "run", "Result", "Step", "SingularReport",
     "Trial", "Event", "ScriptError", "SingularError", "DataError", "MocaptutorError",
     "read_c3d", "write_c3d", "write_bvh", "write_csv", "write_trial", "write_result",
-    "synth", "io", "calibrate", "widgets", "__version__",
+    "synth", "io", "calibrate", "widgets", "data", "paths", "__version__",
 ]

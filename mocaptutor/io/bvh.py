@@ -30,7 +30,6 @@ Conventions
 from __future__ import annotations
 
 import numpy as np
-from scipy.spatial.transform import Rotation, Slerp
 
 from ..errors import DataError
 from ..skeleton import bone_offsets, build_tree, good_frames
@@ -151,9 +150,13 @@ def bvh_motion(result, order="ZXY", scale=1.0, up="y", fill="hold"):
                 if len(good) == 1:
                     v[bad] = v[good[0]]
                 else:
+                    from scipy.spatial.transform import Rotation, Slerp  # here: 0.2 s to import
+
                     sl = Slerp(good.astype(float), Rotation.from_matrix(v[good]))
                     v[bad] = sl(tb).as_matrix()
                 rots[k] = v
+
+    from scipy.spatial.transform import Rotation  # here, not at the top: 0.2 s to import
 
     angles = {}
     for k, L in rots.items():

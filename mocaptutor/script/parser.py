@@ -126,8 +126,27 @@ def parse_script(text: str, source: str = "<script>") -> Script:
 
 
 def load_script(path) -> Script:
-    """Read and parse a script file (UTF-8)."""
+    """Read and parse a script file (UTF-8), or a shipped script by name.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        A script file; where no such file exists, a bare name (``'chapter_leg'``,
+        with or without ``.mcs``) is the shipped script of that name. A file
+        always wins; ``script.source`` says which was read.
+    """
     p = Path(path)
+    if not p.exists():
+        from ..paths import is_name, shipped_scripts
+
+        name = str(path)
+        if is_name(name):
+            scripts = shipped_scripts()
+            stem = name[:-4] if name.endswith(".mcs") else name
+            if stem not in scripts:
+                raise ScriptError(f"no such script file, and no shipped script of that name (shipped scripts: "
+                                  f"{', '.join(scripts)})", source=name)
+            p = scripts[stem]
     try:
         text = p.read_text(encoding="utf-8")
     except UnicodeDecodeError as exc:
