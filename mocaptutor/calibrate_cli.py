@@ -29,9 +29,9 @@ from .errors import DataError
 
 EXAMPLES = """\
 examples:
-  mocaptutor calibrate data/scripts/full_body.mcs calibration.c3d --known truth \\
+  mocaptutor calibrate full_body calibration --known truth \\
       --free root_tilt hip_width knee_offset ankle_offset -o fitted.mcs
-  mocaptutor calibrate data/scripts/full_body.mcs rom.c3d --method self \\
+  mocaptutor calibrate full_body rom --method self \\
       --centre rhips=RKNE,RTHI,RTHA,RTHB,RTHC --centre lhips=LKNE,LTHI,LTHA,LTHB,LTHC -o fitted.mcs
 """
 
@@ -186,6 +186,10 @@ def cmd_calibrate(args) -> int:
     from .io import read_c3d
     from .io.safe import refuse_overwrite
 
+    from .cli import resolve_script, resolve_trial  # shipped names, where no such file exists
+
+    args.script = resolve_script(args, args.script)
+    args.trial = resolve_trial(args, args.trial)
     if not os.path.isfile(args.script):
         raise mt.ScriptError(f"{args.script}: no such script file")
     refuse_overwrite(args.output, [args.script, args.trial])

@@ -1,8 +1,10 @@
 """The ``mocaptutor`` command.
 
-Sub-commands: ``run`` (a script over trials, to C3D, BVH or CSV), ``check``
-(lint a script), ``info`` (what a trial holds) and ``synth`` (a synthetic
-trial). Each sub-command is one function decorated with :func:`subcommand`
+Sub-commands: ``run`` (a script over trials, to C3D, BVH or CSV, in several
+processes with ``--jobs``), ``check`` (lint a script), ``info`` (what a trial
+holds), ``synth`` (a synthetic trial), ``calibrate`` (section 13.5.6) and
+``lessons`` (copy the notebooks, start JupyterLab). A SCRIPT or TRIAL that is
+not a file here may name a shipped one; a file always wins. Each sub-command is one function decorated with :func:`subcommand`
 that adds its arguments and returns the function that carries it out; adding
 one means writing one such function.
 
@@ -24,15 +26,16 @@ OK, FINDINGS, USAGE, DATA, INTERNAL = 0, 1, 2, 3, 4
 
 EPILOG = textwrap.dedent(
     """\
-    examples:
-      mocaptutor info data/real/btk_pig_lowerbody/PiG_Motion3_FF.c3d
-      mocaptutor check data/scripts/chapter_leg.mcs --trial data/synthetic/walk.c3d
-      mocaptutor run data/scripts/chapter_leg.mcs data/synthetic/walk.c3d -o walk.bvh
-      mocaptutor run data/scripts/chapter_leg.mcs data/synthetic/walk.c3d -o walk.c3d --param thigh=16
-      mocaptutor run data/scripts/chapter_leg.mcs data/synthetic/*.c3d -o out/ --format csv
+    examples (a name that is not a file here is a shipped script or trial):
+      mocaptutor lessons                        # copy the lessons to ./mocaptutor-lessons, open JupyterLab
+      mocaptutor info PiG_Motion3_FF
+      mocaptutor check chapter_leg --trial walk
+      mocaptutor run chapter_leg walk -o walk.bvh
+      mocaptutor run chapter_leg walk -o walk.c3d --param thigh=16
+      mocaptutor run chapter_leg synthetic -o out/ --format csv --jobs 2
       mocaptutor synth walk -o walk.c3d --seconds 2 --noise-mm 1
-      mocaptutor calibrate data/scripts/full_body.mcs data/synthetic/calibration.c3d --known truth --free root_tilt hip_width knee_offset -o fitted.mcs
-      mocaptutor calibrate data/scripts/full_body.mcs data/synthetic/rom.c3d --method self -o fitted.mcs
+      mocaptutor calibrate full_body calibration --known truth --free root_tilt hip_width knee_offset -o fitted.mcs
+      mocaptutor calibrate full_body rom --method self -o fitted.mcs
 
     exit status: 0 ok, 1 check found something, 2 usage or script error,
     3 data error, 4 internal error (rerun with --debug)
@@ -78,14 +81,20 @@ def add_run(sub):
         description="Run a script over trials. The output's extension picks the format "
         "(.c3d: the trial plus virtual markers, axes and angles; .bvh: skeleton and motion; "
         ".csv: one row per frame). With several trials, or when OUT is a directory, each "
-        "result goes to OUT/<trial>-<script>.<format>.",
+        "result goes to OUT/<trial>-<script>.<format>, with OUT/summary.csv (one row per trial: "
+        "frames, undefined frames per virtual marker, singular frames per command, time). "
+        "SCRIPT and TRIAL may name shipped ones where no such file exists; a TRIAL may be a "
+        "directory (its .c3d files) or a shipped group (synthetic, real, btk_pig_lowerbody, cmu_39).",
         epilog="examples:\n"
         "  mocaptutor run leg.mcs walk.c3d -o walk.bvh --order ZXY --up y\n"
-        "  mocaptutor run leg.mcs a.c3d b.c3d -o results/ --format c3d --param thigh=16\n",
+        "  mocaptutor run leg.mcs a.c3d b.c3d -o results/ --format c3d --param thigh=16\n"
+        "  mocaptutor run chapter_leg walk -o walk.bvh\n"
+        "  mocaptutor run chapter_leg trials/ synthetic -o results/ --jobs 2\n",
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    p.add_argument("script", help="script file (.mcs)")
-    p.add_argument("trials", nargs="+", metavar="TRIAL", help="C3D trial(s)")
+    p.add_argument("script", help="script file (.mcs), or a shipped script's name")
+    p.add_argument("trials", nargs="+", metavar="TRIAL",
+                   help="C3D trial(s), directories of them, shipped trials' names or groups")
     p.add_argument("-o", "--output", required=True, metavar="OUT", help="output file, or a directory for several trials")
     p.add_argument("--format", choices=("c3d", "bvh", "csv"), default=None,
                    help="format of the files written into a directory (default c3d)")
@@ -102,12 +111,13 @@ def add_run(sub):
                    "or report them as an error (default hold)")
     p.add_argument("--axis-length", type=float, default=None,
                    help="length of the C3D axis-tip points in the script's units (default 100 mm)")
+    add_batch_options(p)
     return cmd_run
 
 
-def _outputs(args, n_trials):
+def _outputs(args, trials, stem, force_dir=False):
     out = Path(args.output)
-    as_dir = n_trials > 1 or out.is_dir() or args.output.endswith(os.sep)
+    as_dir = force_dir or len(trials) > 1 or out.is_dir() or args.output.endswith(os.sep)
     if not as_dir:
         ext = out.suffix.lower()
         if ext not in (".c3d", ".bvh", ".csv"):
@@ -118,75 +128,29 @@ def _outputs(args, n_trials):
     if out.exists() and not out.is_dir():
         raise UsageError(f"{args.output}: several trials need a directory as output")
     fmt = args.format or "c3d"
-    stem = Path(args.script).stem
-    names = [out / f"{Path(t).stem}-{stem}.{fmt}" for t in args.trials]
+    names = [out / f"{Path(t).stem}-{stem}.{fmt}" for t in trials]
     dup = {n.name for n in names if names.count(n) > 1}
     if dup:
         raise UsageError(f"two trials would write the same output: {', '.join(sorted(dup))}")
     return names, True
 
 
-def _write(result, path, args):
-    from .io import write_bvh, write_c3d, write_csv
-
-    ext = Path(path).suffix.lower()
-    inputs = [args.script] + list(args.trials)
-    if ext == ".bvh":
-        try:
-            write_bvh(result, path, order=args.order, scale=args.scale, up=args.up, fill=args.fill, inputs=inputs)
-        except ValueError as exc:
-            raise UsageError(str(exc)) from None
-    elif ext == ".csv":
-        write_csv(result, path, inputs=inputs)
-    else:
-        write_c3d(result, path, axis_length=args.axis_length, inputs=inputs)
-
-
 def cmd_run(args) -> int:
-    import mocaptutor as mt
-    from .io import read_c3d
-
-    script = _load_script(args.script)
+    script_file = resolve_script(args, args.script)
+    script = _load_script(script_file)
     params = dict(args.param)
     unknown = [k for k in params if k not in script.params]
     if unknown:
         known = ", ".join(script.params) or "none"
         raise UsageError(f"{args.script}: no parameter {', '.join(unknown)} (the script has: {known})")
-    outs, as_dir = _outputs(args, len(args.trials))
+    trials, several = resolve_trials(args, args.trials)
+    outs, as_dir = _outputs(args, trials, Path(script_file).stem, force_dir=several)
     if as_dir:
         try:
             Path(args.output).mkdir(parents=True, exist_ok=True)
         except OSError as exc:
             raise DataError(f"{args.output}: cannot make the directory: {exc.strerror or exc}") from None
-    pairs = list(zip(args.trials, outs))
-    worst = OK
-    bar = None
-    if len(pairs) > 1 and not args.quiet:
-        from tqdm import tqdm
-
-        bar = tqdm(total=len(pairs), unit="trial", file=sys.stderr)
-    try:
-        for trial_path, out in pairs:
-            try:
-                trial = read_c3d(trial_path)
-                result = mt.run(script, trial, params=params, singular=args.singular, tol=args.tol)
-                for rep in result.reports:
-                    _say(args, f"{args.script}: {rep}")
-                _write(result, out, args)
-                if not args.quiet and bar is None:
-                    print(f"{out}", file=sys.stderr)
-            except DataError as exc:
-                if len(pairs) == 1:
-                    raise
-                _error(str(exc))
-                worst = max(worst, DATA)
-            finally:
-                if bar is not None:
-                    bar.update(1)
-    finally:
-        if bar is not None:
-            bar.close()
-    return worst
+    return run_trials(args, script_file, trials, outs, params, summary=_summary_path(args, as_dir))
 
 
 def _load_script(path):
@@ -207,11 +171,11 @@ def add_check(sub):
         help="lint a script: syntax, markers missing from a trial, unused parameters, book punctuation",
         description="Print one 'file:line:col: severity: message' line per finding. "
         "Exit status 1 when there is any finding, 0 when there is none.",
-        epilog="example:\n  mocaptutor check data/scripts/chapter_leg.mcs --trial data/synthetic/walk.c3d\n",
+        epilog="example:\n  mocaptutor check chapter_leg --trial walk\n",
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    p.add_argument("script", help="script file (.mcs)")
-    p.add_argument("--trial", default=None, help="C3D trial whose markers the script must find")
+    p.add_argument("script", help="script file (.mcs), or a shipped script's name")
+    p.add_argument("--trial", default=None, help="C3D trial (or a shipped trial's name) whose markers the script must find")
     return cmd_check
 
 
@@ -219,13 +183,14 @@ def cmd_check(args) -> int:
     import mocaptutor as mt
     from .io import read_c3d
 
+    args.script = resolve_script(args, args.script)
     if not os.path.isfile(args.script):
         raise UsageError(f"{args.script}: no such script file")
     try:
         text = Path(args.script).read_text(encoding="utf-8")
     except (OSError, UnicodeDecodeError) as exc:
         raise UsageError(f"{args.script}: cannot read: {exc}") from None
-    trial = read_c3d(args.trial) if args.trial else None
+    trial = read_c3d(resolve_trial(args, args.trial)) if args.trial else None
     findings = mt.lint(text, trial=trial, source=args.script)
     for f in findings:
         print(f"{args.script}:{f.line}:{f.column}: {f.severity}: {f.message}")
@@ -240,10 +205,10 @@ def add_info(sub):
     p = sub.add_parser(
         "info",
         help="what a trial holds: labels, frames, rate, units, gaps, subject parameters",
-        epilog="example:\n  mocaptutor info data/real/cmu_39/39_01.c3d\n",
+        epilog="example:\n  mocaptutor info 39_01\n",
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    p.add_argument("trial", help="C3D file")
+    p.add_argument("trial", help="C3D file, or a shipped trial's name")
     return cmd_info
 
 
@@ -284,7 +249,7 @@ def trial_info(trial) -> str:
 def cmd_info(args) -> int:
     from .io import read_c3d
 
-    print(trial_info(read_c3d(args.trial)))
+    print(trial_info(read_c3d(resolve_trial(args, args.trial))))
     return OK
 
 
@@ -329,6 +294,203 @@ def cmd_synth(args) -> int:
         save(perf, tmp)
     _say(args, f"{args.output}: {perf}")
     return OK
+
+
+# --------------------------------------------------------------------------- shipped names
+# A SCRIPT or TRIAL argument that is not a file here may name a shipped script or trial
+# (mocaptutor.paths); a file always wins, and the command says which one it used.
+
+
+def resolve_script(args, text) -> str:
+    """The script file for a SCRIPT argument: the file, else the shipped script of that name."""
+    from . import paths
+
+    text = str(text)
+    if os.path.exists(text):
+        if paths.is_name(text) and _shipped(paths.shipped_scripts, text, ".mcs"):
+            _say(args, f"{text}: using the file here, not the shipped script of that name")
+        return text
+    if not paths.is_name(text):
+        return text
+    found = _shipped(paths.shipped_scripts, text, ".mcs")
+    if found is None:
+        raise UsageError(f"{text}: no such script file, and no shipped script of that name "
+                         f"(shipped scripts: {', '.join(paths.shipped_scripts())})")
+    _say(args, f"{text}: no such file here; using the shipped script {found}")
+    return str(found)
+
+
+def resolve_trial(args, text) -> str:
+    """The trial file for a TRIAL argument: the file, else the shipped trial of that name."""
+    from . import paths
+
+    text = str(text)
+    if os.path.exists(text):
+        if paths.is_name(text) and _shipped(paths.shipped_trials, text, ".c3d"):
+            _say(args, f"{text}: using the file here, not the shipped trial of that name")
+        return text
+    if not paths.is_name(text):
+        return text  # the reader says the file is missing
+    found = paths.trial_path(text)  # DataError listing the shipped trials
+    _say(args, f"{text}: no such file here; using the shipped trial {found}")
+    return str(found)
+
+
+def resolve_trials(args, items):
+    """Trial files for TRIAL arguments that may also be directories or shipped groups.
+
+    Returns
+    -------
+    list of str, bool
+        The files, and whether some argument stood for several (a directory or a group).
+    """
+    from . import paths
+
+    files, several = [], False
+    for text in map(str, items):
+        if os.path.isdir(text):
+            found = sorted(str(p) for p in Path(text).glob("*.c3d"))
+            if not found:
+                raise DataError(f"{text}: no .c3d files in this directory")
+            files += found
+            several = True
+        elif not os.path.exists(text) and paths.is_name(text) and text in paths.trial_groups():
+            found = [str(p) for p in paths.shipped_trials(text).values()]
+            _say(args, f"{text}: no such directory here; using the {len(found)} shipped trials of "
+                       f"{text} in {paths.data_dir()}")
+            files += found
+            several = True
+        else:
+            files.append(resolve_trial(args, text))
+    return files, several
+
+
+def _shipped(table, text, ext):
+    stem = text[: -len(ext)] if text.lower().endswith(ext) else text
+    return table().get(stem)
+
+
+# --------------------------------------------------------------------------- batches
+# `mocaptutor run` over many trials: worker processes (mocaptutor.batch), one progress bar,
+# one line per trial, a summary CSV.
+
+
+def add_batch_options(p):
+    p.add_argument("-j", "--jobs", type=_positive_int, default=1, metavar="N",
+                   help="process the trials in N processes (default 1)")
+    p.add_argument("--summary", default=None, metavar="CSV",
+                   help="write the summary table here (default OUT/summary.csv when OUT is a directory)")
+
+
+def _positive_int(text):
+    try:
+        n = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
+    if n < 1:
+        raise argparse.ArgumentTypeError(f"must be at least 1, got {n}")
+    return n
+
+
+def _summary_path(args, as_dir):
+    if args.summary:
+        return args.summary
+    return str(Path(args.output) / "summary.csv") if as_dir else None
+
+
+def run_trials(args, script_file, trials, outs, params, summary=None) -> int:
+    """Process ``trials`` into ``outs`` (mocaptutor.batch) and print one line per trial; exit status."""
+    from .batch import Job, process, run_batch, write_summary
+
+    options = (("order", args.order), ("scale", args.scale), ("up", args.up), ("fill", args.fill),
+               ("axis_length", args.axis_length))
+    jobs = [Job(script=str(script_file), trial=str(t), output=str(o), params=tuple(params.items()),
+                singular=args.singular, tol=args.tol, options=options) for t, o in zip(trials, outs)]
+    inputs = [script_file] + list(trials)
+    if summary is not None:
+        from .io.safe import refuse_overwrite
+
+        refuse_overwrite(summary, inputs)
+    if len(jobs) == 1:  # one trial: its error is the command's error
+        done = [process(jobs[0], raise_errors=True)]
+        _report_trial(args, done[0], None)
+        if summary is not None:
+            write_summary(done, summary, inputs=inputs)
+        return OK
+    bar = None
+    if not args.quiet:
+        from tqdm import tqdm
+
+        bar = tqdm(total=len(jobs), unit="trial", file=sys.stderr)
+    try:
+        done = run_batch(jobs, n_jobs=args.jobs, on_done=lambda s: _report_trial(args, s, bar))
+    finally:
+        if bar is not None:
+            bar.close()
+    if summary is not None:
+        write_summary(done, summary, inputs=inputs)
+        _say(args, f"{summary}: {len(done)} trials, {sum(s.ok for s in done)} ok")
+    worst = OK
+    for s in done:
+        if not s.ok:
+            worst = max(worst, USAGE if s.error_kind == "script" else DATA)
+    return worst
+
+
+def _report_trial(args, s, bar):
+    """Print one trial's singular notes and summary line (through the bar, so they never cut it)."""
+    if s.ok:
+        lines = [] if args.quiet else [*s.notes, s.line()]
+    else:
+        lines = [f"mocaptutor: error: {s.trial}: {s.error}"]
+    for line in lines:
+        if bar is not None:
+            bar.write(line, file=sys.stderr)
+        else:
+            print(line, file=sys.stderr)
+    if bar is not None:
+        bar.update(1)
+
+
+# --------------------------------------------------------------------------- lessons
+
+
+@subcommand
+def add_lessons(sub):
+    p = sub.add_parser(
+        "lessons",
+        help="copy the lesson notebooks into a folder and open them in JupyterLab",
+        description="Copy the lesson notebooks into DIR (default ./mocaptutor-lessons) and start "
+        "JupyterLab there. A notebook you changed is never overwritten: a later run copies nothing "
+        "and says what --update would do; --update adds new lessons and refreshes the ones you "
+        "have not changed. As root, Jupyter is given --allow-root. Options after -- go to Jupyter.",
+        epilog="examples:\n"
+        "  mocaptutor lessons\n"
+        "  mocaptutor lessons ~/course --notebook\n"
+        "  mocaptutor lessons ~/course --update --no-launch\n"
+        "  mocaptutor lessons ~/course -- --no-browser --ip=0.0.0.0 --port=8888   # in a container\n",
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    p.add_argument("directory", nargs="?", default="mocaptutor-lessons", metavar="DIR",
+                   help="where the notebooks go (default ./mocaptutor-lessons)")
+    p.add_argument("--update", action="store_true",
+                   help="add new lessons and refresh those you have not changed")
+    p.add_argument("--no-launch", action="store_true", help="only copy; do not start Jupyter")
+    p.add_argument("--notebook", action="store_true", help="open Notebook 7 instead of JupyterLab")
+    p.add_argument("jupyter_args", nargs="*", metavar="-- JUPYTER_OPTION",
+                   help="options for Jupyter, after --")
+    return cmd_lessons
+
+
+def cmd_lessons(args) -> int:
+    from . import workspace
+
+    report = workspace.copy_lessons(args.directory, update=args.update)
+    for line in report.lines():
+        _say(args, line)
+    if args.no_launch:
+        return OK
+    return workspace.launch(args.directory, notebook=args.notebook, first=report.first, extra=args.jupyter_args)
 
 
 # --------------------------------------------------------------------------- calibrate
