@@ -26,7 +26,7 @@ OK, FINDINGS, USAGE, DATA, INTERNAL = 0, 1, 2, 3, 4
 
 EPILOG = textwrap.dedent(
     """\
-    examples (a name that is not a file here is a shipped script or trial):
+    examples: (a name that is not a file here is a shipped script or trial)
       mocaptutor lessons                        # copy the lessons to ./mocaptutor-lessons, open JupyterLab
       mocaptutor info PiG_Motion3_FF
       mocaptutor check chapter_leg --trial walk

@@ -310,7 +310,8 @@ def test_run_batch_to_directory_with_progress(capsys, tmp_path):
     outdir = tmp_path / "res"
     code, _, err = run(capsys, "run", LEG, WALK, SQUAT, "-o", outdir, "--format", "bvh")
     assert code == 0, err
-    assert sorted(p.name for p in outdir.iterdir()) == ["squat-chapter_leg.bvh", "walk-chapter_leg.bvh"]
+    # the trials' results and the batch's summary table
+    assert sorted(p.name for p in outdir.iterdir()) == ["squat-chapter_leg.bvh", "summary.csv", "walk-chapter_leg.bvh"]
     assert "2/2" in err  # tqdm's bar
     code, _, err = run(capsys, "-q", "run", LEG, WALK, SQUAT, "-o", tmp_path / "res2", "--format", "csv")
     assert code == 0 and err == ""
@@ -382,3 +383,92 @@ def test_calibrate_command_writes_a_fitted_script(capsys, tmp_path):
     assert sha(cal) == before
     code, so, se = run(capsys, "calibrate", out, cal, "--free", "thigh", "-o", out)
     assert code == 3 and "input" in one_error_line(se)
+
+
+# --------------------------------------------------------------------------- shipped names, batches
+
+
+def test_shipped_script_and_trial_by_name(capsys, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    code, _, err = run(capsys, "run", "chapter_leg", "walk", "-o", "out.bvh")
+    assert code == 0, err
+    assert f"chapter_leg: no such file here; using the shipped script {LEG}" in err
+    assert f"walk: no such file here; using the shipped trial {WALK}" in err
+    assert "walk: 220 frames, 0 undefined, 0 singular -> out.bvh" in err
+    ref = tmp_path / "ref.bvh"
+    assert run(capsys, "-q", "run", LEG, WALK, "-o", ref)[0] == 0
+    assert (tmp_path / "out.bvh").read_bytes() == ref.read_bytes()
+    code, out, err = run(capsys, "info", "39_01")
+    assert code == 0 and f"file:        {CMU}" in out and "shipped trial" in err
+    code, out, err = run(capsys, "check", "chapter_leg", "--trial", "walk")
+    assert code == 1 and out.startswith(f"{LEG}:")
+    code, _, err = run(capsys, "run", "chapterleg", "walk", "-o", "x.c3d")
+    assert code == 2 and "no shipped script of that name (shipped scripts: chapter_leg" in one_error_line(err)
+    code, _, err = run(capsys, "info", "wlak")
+    assert code == 3 and "wlak: no such file, and no shipped trial of that name" in one_error_line(err)
+
+
+def test_a_file_always_wins_and_says_so(capsys, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    shutil.copyfile(SQUAT, tmp_path / "walk")
+    shutil.copyfile(LEG, tmp_path / "chapter_leg")
+    code, _, err = run(capsys, "run", "chapter_leg", "walk", "-o", "out.c3d")
+    assert code == 0, err
+    assert "chapter_leg: using the file here, not the shipped script of that name" in err
+    assert "walk: using the file here, not the shipped trial of that name" in err
+    assert read_c3d(tmp_path / "out.c3d").n_frames == read_c3d(SQUAT).n_frames != read_c3d(WALK).n_frames
+
+
+def test_batch_of_directories_and_groups_with_jobs(capsys, tmp_path):
+    trials = tmp_path / "trials"
+    trials.mkdir()
+    for p in (WALK, SQUAT, STRAIGHT):
+        shutil.copyfile(p, trials / p.name)
+    out1, out2 = tmp_path / "one", tmp_path / "two"
+    code, _, err1 = run(capsys, "run", LEG, trials, "-o", out1, "--format", "csv")
+    assert code == 0, err1
+    code, _, err2 = run(capsys, "run", LEG, trials, "-o", out2, "--format", "csv", "--jobs", "2")
+    assert code == 0, err2
+    names = ["squat-chapter_leg.csv", "straight_leg-chapter_leg.csv", "summary.csv", "walk-chapter_leg.csv"]
+    assert sorted(p.name for p in out1.iterdir()) == sorted(p.name for p in out2.iterdir()) == names
+    for n in names[:2] + names[3:]:
+        assert (out1 / n).read_bytes() == (out2 / n).read_bytes(), n
+    for err in (err1, err2):
+        lines = err.replace("\r", "\n").splitlines()
+        # one line per trial, naming it; the singular notes name their trial too
+        for t in ("squat", "straight_leg", "walk"):
+            assert sum(l.startswith(f"{t}: ") and " frames, " in l for l in lines) == 1, (t, err)
+        notes = [l for l in lines if "is singular in" in l]
+        assert len(notes) == 2 and all(l.startswith("straight_leg: chapter_leg.mcs: line 3") for l in notes)
+        assert "3/3" in err
+    rows = (out2 / "summary.csv").read_text().splitlines()
+    assert len(rows) == 4 and rows[0].startswith("trial,source,output,status,frames,seconds,undefined_frames,")
+    assert [r.split(",")[0] for r in rows[1:]] == ["squat", "straight_leg", "walk"]
+    # a shipped group; a single trial written into a directory; a summary where asked for
+    code, _, err = run(capsys, "-q", "run", LEG, "synthetic", "-o", tmp_path / "all", "--jobs", "2")
+    assert code == 0 and len(list((tmp_path / "all").glob("*.c3d"))) == 8 and err == ""
+    code, _, err = run(capsys, "-q", "run", LEG, "walk", "-o", tmp_path / "w.c3d", "--summary", tmp_path / "w.csv")
+    assert code == 0 and (tmp_path / "w.csv").read_text().count("\n") == 2
+    code, _, err = run(capsys, "-q", "run", LEG, WALK, "-o", tmp_path / "w2.c3d", "--summary", WALK)
+    assert code == 3 and "refusing to overwrite" in one_error_line(err)
+    with pytest.raises(SystemExit) as e:
+        run(capsys, "run", LEG, "walk", "-o", tmp_path / "x", "--jobs", "0")
+    assert e.value.code == 2 and "--jobs: must be at least 1" in capsys.readouterr().err
+    empty = tmp_path / "empty"
+    empty.mkdir()
+    code, _, err = run(capsys, "run", LEG, empty, "-o", tmp_path / "x")
+    assert code == 3 and "no .c3d files" in one_error_line(err)
+
+
+def test_batch_errors_name_their_trial_and_the_rest_goes_on(capsys, tmp_path):
+    bad = tmp_path / "bad.c3d"
+    bad.write_bytes(b"nonsense")
+    code, _, err = run(capsys, "run", LEG, bad, CMU, WALK, "-o", tmp_path / "res", "--jobs", "2")
+    assert code == 3
+    assert sum(l.startswith("mocaptutor: error: bad: ") for l in err.splitlines()) == 1
+    assert sum(l.startswith("mocaptutor: error: 39_01: ") and "RHIP" in l for l in err.splitlines()) == 1
+    assert (tmp_path / "res" / "walk-chapter_leg.c3d").is_file()
+    import csv
+
+    rows = list(csv.DictReader((tmp_path / "res" / "summary.csv").open()))
+    assert [r["status"].split(":")[0] for r in rows] == ["error", "error", "ok"]
