@@ -37,6 +37,8 @@ What is measured
    (copy, chord) and the primitives themselves are timed by calling
    :mod:`mocaptutor.frames` on arrays of the same shape. ``angles`` is
    :meth:`Result.angles` for every joint of the script.
+4. and 5. Start-up (import and the first ``read_c3d``) and batch throughput of
+   ``mocaptutor run --jobs N``: see :mod:`benchmarks.startup`.
 """
 from __future__ import annotations
 
@@ -59,6 +61,8 @@ if str(ROOT) not in sys.path:  # ``python benchmarks/run.py`` from anywhere
     sys.path.insert(0, str(ROOT))
 
 import numpy as np  # noqa: E402
+
+from benchmarks import startup  # noqa: E402  (tables 4 and 5)
 
 SCRIPT = ROOT / "data" / "scripts" / "full_body.mcs"
 RESULTS = Path(__file__).resolve().parent / "RESULTS.md"
@@ -492,6 +496,7 @@ def goals(res) -> list:
             f"{r['run_scene_p95_ms']:.1f} ms", r["run_scene_p95_ms"] <= GOAL_SLIDER_P95_MS)
         add(f"slider {r['param']}: plots median <= {GOAL_PLOTS_MEDIAN_MS:g} ms",
             f"{r['plots_median_ms']:.1f} ms", r["plots_median_ms"] <= GOAL_PLOTS_MEDIAN_MS)
+    startup.goals(res, add)
     return out
 
 
@@ -517,6 +522,7 @@ TABLES = {
         ("share", "share of run", "{:.0%}"), ("call_ms_per_M", "ms per call per 1M", "{:.1f}")]),
     "goals": ("Goals", [("goal", "goal", "{}"), ("figure", "figure", "{}"), ("status", "", "{}")]),
 }
+TABLES.update(startup.TABLES)
 
 
 def _fmt(fmt, v):
@@ -568,6 +574,9 @@ def report(res, markdown=False) -> str:
                 "slowest commands: " + "; ".join(f"line {ln} `{t}` {s * 1e6 / c['frames']:.3f} s/1M"
                                                  for s, t, ln in c["slowest"]))
         parts.append(note)
+    for key in ("startup", "batch"):
+        if res.get(key):
+            parts.append(table(key, res[key], markdown))
     parts.append(table("goals", res["goals"], markdown))
     return "\n\n".join(parts) + "\n"
 
@@ -613,7 +622,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--slider-frames", type=int, help="frames of the slider trial (default 2000)")
     p.add_argument("--changes", type=int, help="slider changes per parameter (default 50)")
     p.add_argument("--command-frames", type=int, help="frames for the per-command timing (default 100000)")
-    p.add_argument("--skip", default="", help="comma-separated sections to leave out: throughput,frame,slider,commands")
+    p.add_argument("--skip", default="", help="comma-separated sections to leave out: throughput,frame,slider,commands,startup,batch")
     p.add_argument("--markdown", action="store_true", help="print Markdown tables")
     p.add_argument("--json", metavar="PATH", help="also write the figures as JSON")
     p.add_argument("--write-results", action="store_true", help="write benchmarks/RESULTS.md")
@@ -635,6 +644,8 @@ def collect(args, log=print) -> dict:
     res["frame_engine"] = [] if "frame" in skip else frame_engine(frame_sizes, res["throughput"], log)
     res["slider"] = [] if "slider" in skip else slider(slider_frames, changes, log)
     res["commands"] = None if "commands" in skip else command_costs(command_frames, log=log)
+    res["startup"] = [] if "startup" in skip else startup.startup(runs=5 if quick else 20, log=log)
+    res["batch"] = [] if "batch" in skip else startup.batches(runs=1 if quick else 3, log=log)
     res["machine"]["load_after"] = load_average()
     res["goals"] = goals(res)
     return res

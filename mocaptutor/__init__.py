@@ -9,32 +9,40 @@ The public API::
     result.angles("rknee")
 
 ``mt.data`` names the shipped trials, ``mt.paths`` says where the shipped
-files live. The sub-packages ``synth`` (a synthetic performer with ground truth), ``io``
-(C3D, BVH, CSV), ``calibrate`` (section 13.5.6) and ``widgets`` (JupyterLab
-views) are imported the first time they are used, so ``import mocaptutor``
-stays quick.
+files live. The sub-packages ``synth`` (a synthetic performer with ground
+truth), ``io`` (C3D, BVH, CSV), ``calibrate`` (section 13.5.6) and ``widgets``
+(JupyterLab views), and the names above but the errors and ``Trial``, are
+imported the first time they are used, so ``import mocaptutor`` stays quick.
 """
 import importlib
 
 from .errors import DataError, MocaptutorError, ScriptError, SingularError
 from .trial import Event, Trial
-from .script import lint, load_script, parse_script
-from .runner import Result, SingularReport, Step, run
 
 __version__ = "0.1.0"
 
 _LAZY_MODULES = ("synth", "io", "calibrate", "widgets", "measure", "skeleton", "frames", "angles",
-                 "singular", "lessons", "paths", "data")
+                 "singular", "lessons", "paths", "data", "script", "runner", "batch", "workspace")
+# Everything else is imported when first used: a fresh `import mocaptutor` + `read_c3d` costs
+# little more than numpy (benchmarks/startup.py measures it).
 _LAZY_NAMES = {"read_c3d": "io", "write_c3d": "io", "write_bvh": "io", "write_csv": "io",
-               "write_trial": "io", "write_result": "io"}
+               "write_trial": "io", "write_result": "io",
+               "lint": "script", "load_script": "script", "parse_script": "script",
+               "run": "runner", "Result": "runner", "SingularReport": "runner", "Step": "runner"}
 
 
 def __getattr__(name):
     if name in _LAZY_MODULES:
         return importlib.import_module(f".{name}", __name__)
     if name in _LAZY_NAMES:
-        return getattr(importlib.import_module(f".{_LAZY_NAMES[name]}", __name__), name)
+        value = getattr(importlib.import_module(f".{_LAZY_NAMES[name]}", __name__), name)
+        globals()[name] = value
+        return value
     raise AttributeError(f"module 'mocaptutor' has no attribute {name!r}")
+
+
+def __dir__():
+    return sorted(set(globals()) | set(__all__))
 
 
 __all__ = [

@@ -56,7 +56,8 @@ def installed(tmp_path_factory):
     sh([sys.executable, "-m", "pip", "wheel", "--no-deps", "-q", "-w", dist, src], cwd=base, env=env)
     (wheel,) = dist.glob("mocaptutor-*.whl")
     venv = base / "venv"
-    sh([sys.executable, "-m", "venv", "--system-site-packages", venv], cwd=base, env=env)
+    # no pip of its own: the machine's pip, run by the environment's python, installs into it
+    sh([sys.executable, "-m", "venv", "--system-site-packages", "--without-pip", venv], cwd=base, env=env)
     bindir = venv / ("Scripts" if os.name == "nt" else "bin")
     py = bindir / ("python.exe" if os.name == "nt" else "python")
     sh([py, "-m", "pip", "install", "-q", "--no-index", "--no-deps", "--force-reinstall", wheel], cwd=base, env=env)
@@ -93,9 +94,9 @@ def test_it_is_the_environments_copy(installed):
 def test_the_readme_block_runs(installed):
     py, _, work, env, *_ = installed
     block = readme_block()
-    assert len(block.strip().splitlines()) == 10
+    assert len([l for l in block.splitlines() if l.strip()]) == 10
     r = sh([py, "-c", "import mocaptutor; assert 'site-packages' in mocaptutor.__file__\n" + block], cwd=work, env=env)
-    assert "mocaptutor" not in r.stderr or "Error" not in r.stderr
+    assert "Traceback" not in r.stderr and "chapter_leg.mcs:28:28: trailing ',' is book punctuation" in r.stdout
 
 
 def test_run_a_shipped_script_on_a_shipped_trial(installed):

@@ -13,15 +13,26 @@ Every writer is atomic and refuses to overwrite its input (:mod:`.safe`).
 """
 from __future__ import annotations
 
+import importlib
 import os
 
 from ..errors import DataError
-from .bvh import write_bvh
-from .c3d import check_c3d, read_c3d, write_c3d, write_trial
-from .csv import write_csv
 
-#: Output formats by file extension.
-WRITERS = {".c3d": write_c3d, ".bvh": write_bvh, ".csv": write_csv}
+# The readers and writers are imported when first used (BVH needs scipy, the C3D writer and CSV
+# are not needed to read a trial), so the first read_c3d stays quick.
+_NAMES = {"read_c3d": ".c3d_read", "check_c3d": ".c3d_check", "write_c3d": ".c3d", "write_trial": ".c3d",
+          "write_bvh": ".bvh", "write_csv": ".csv"}
+_FORMATS = {".c3d": "write_c3d", ".bvh": "write_bvh", ".csv": "write_csv"}
+
+
+def __getattr__(name):
+    if name in _NAMES:
+        value = getattr(importlib.import_module(_NAMES[name], __name__), name)
+        globals()[name] = value
+        return value
+    if name == "WRITERS":  # output formats by file extension
+        return {ext: __getattr__(fn) for ext, fn in _FORMATS.items()}
+    raise AttributeError(f"module 'mocaptutor.io' has no attribute {name!r}")
 
 
 def read_trial(path, units=None):
@@ -29,7 +40,7 @@ def read_trial(path, units=None):
     ext = os.path.splitext(os.fspath(path))[1].lower()
     if ext != ".c3d":
         raise DataError(f"{os.fspath(path)}: cannot read {ext or 'files without extension'}; use a .c3d file")
-    return read_c3d(path, units=units)
+    return __getattr__("read_c3d")(path, units=units)
 
 
 def write_result(result, path, **options):
@@ -44,13 +55,12 @@ def write_result(result, path, **options):
         Passed to the writer (e.g. ``order=`` and ``fill=`` for BVH).
     """
     ext = os.path.splitext(os.fspath(path))[1].lower()
-    try:
-        writer = WRITERS[ext]
-    except KeyError:
+    if ext not in _FORMATS:
         raise ValueError(
             f"{os.fspath(path)}: unknown output format {ext or '(no extension)'!r}; "
-            f"use one of {', '.join(WRITERS)}"
-        ) from None
+            f"use one of {', '.join(_FORMATS)}"
+        )
+    writer = __getattr__(_FORMATS[ext])
     return writer(result, path, **options)
 
 
