@@ -104,10 +104,19 @@ def batches(runs: int = 3, jobs=(1, 2), log=print) -> list:
     return rows
 
 
+#: runs of the start-up measurement that a verdict needs (the quick run makes fewer)
+GOAL_RUNS = 20
+
+
 def goals(res, add) -> None:
-    """Add this module's goals through ``add(text, figure, ok)``."""
+    """Add this module's goals through ``add(text, figure, ok)`` (none when start-up was not measured)."""
     rows = res.get("startup") or []
     r = next((x for x in rows if "read_c3d" in x["what"]), None)
-    add(f"import mocaptutor + first read_c3d <= {GOAL_IMPORT_READ_S:g} s over python -c pass",
-        f"{r['over_best_s']:.3f} s (median {r['over_median_s']:.3f} s)" if r else "not measured",
-        None if r is None else r["over_best_s"] <= GOAL_IMPORT_READ_S)
+    if r is None:
+        return
+    text = f"import mocaptutor + first read_c3d <= {GOAL_IMPORT_READ_S:g} s over python -c pass"
+    figure = f"{r['over_best_s']:.3f} s (median {r['over_median_s']:.3f} s)"
+    if r["runs"] < GOAL_RUNS:
+        add(text, figure + f", {r['runs']} runs (a verdict needs {GOAL_RUNS})", None)
+    else:
+        add(text, figure, r["over_best_s"] <= GOAL_IMPORT_READ_S)

@@ -166,3 +166,46 @@ def test_both_entry_points_parse_options(entry):
     assert out.returncode == 0, out.stderr
     for opt in ("--quick", "--sizes", "--markdown", "--write-results"):
         assert opt in out.stdout
+
+
+# --- 4. start-up and 5. batches (benchmarks/startup.py) ---------------------------------------
+
+
+def test_startup_table(quick):
+    res, text, _ = quick
+    rows = res["startup"]
+    assert [r["what"] for r in rows] == ["python -c pass", "import mocaptutor", "import mocaptutor; read_c3d(walk)"]
+    for r in rows:
+        assert _finite(r["best_s"], r["median_s"], r["over_best_s"]) and 0 < r["best_s"] <= r["median_s"]
+        assert r["runs"] == 5
+    assert rows[0]["over_best_s"] == 0 and rows[2]["over_best_s"] == rows[2]["best_s"] - rows[0]["best_s"]
+    head, _, *lines = _section(text, bench.TABLES["startup"][0])
+    assert "over `pass`, best" in head and len(lines) == 3
+    (goal,) = [g for g in res["goals"] if "read_c3d" in g["goal"]]
+    assert goal["status"] == "n/a" and "a verdict needs 20" in goal["figure"]
+
+
+def test_batch_table(quick):
+    res, text, _ = quick
+    rows = res["batch"]
+    assert [(r["script"], r["n"], r["jobs"]) for r in rows] == [
+        ("chapter_leg", 8, 1), ("chapter_leg", 8, 2), ("chapter_on_pig_markers", 4, 1), ("chapter_on_pig_markers", 4, 2)]
+    for r in rows:
+        assert _finite(r["best_s"], r["trials_per_s"], r["in_trials_s"]) and r["trials_per_s"] == r["n"] / r["best_s"]
+        assert 0 < r["in_trials_s"] < r["best_s"] * r["jobs"]
+    head, _, *lines = _section(text, bench.TABLES["batch"][0])
+    assert "trials/s" in head and "--jobs" in head and len(lines) == 4
+
+
+def test_startup_goal_verdict():
+    from benchmarks import startup
+
+    def verdict(over, runs=20):
+        res = {"startup": [{"what": "import mocaptutor; read_c3d(walk)", "over_best_s": over, "over_median_s": over,
+                            "runs": runs}]}
+        out = []
+        startup.goals(res, lambda text, figure, ok: out.append(ok))
+        return out
+
+    assert verdict(0.149) == [True] and verdict(0.151) == [False] and verdict(0.1, runs=5) == [None]
+    assert not any("read_c3d" in g["goal"] for g in bench.goals({}))
