@@ -37,6 +37,9 @@ EPILOG = textwrap.dedent(
       mocaptutor calibrate full_body calibration --known truth --free root_tilt hip_width knee_offset -o fitted.mcs
       mocaptutor calibrate full_body rom --method self -o fitted.mcs
 
+    environment: MOCAPTUTOR_DATA=DIR uses DIR (laid out like the shipped data: scripts/,
+    synthetic/, real/) instead of the data inside the package
+
     exit status: 0 ok, 1 check found something, 2 usage or script error,
     3 data error, 4 internal error (rerun with --debug)
     """
