@@ -306,36 +306,29 @@ def cmd_synth(args) -> int:
 
 def resolve_script(args, text) -> str:
     """The script file for a SCRIPT argument: the file, else the shipped script of that name."""
-    from . import paths
-
-    text = str(text)
-    if os.path.exists(text):
-        if paths.is_name(text) and _shipped(paths.shipped_scripts, text, ".mcs"):
-            _say(args, f"{text}: using the file here, not the shipped script of that name")
-        return text
-    if not paths.is_name(text):
-        return text
-    found = _shipped(paths.shipped_scripts, text, ".mcs")
-    if found is None:
-        raise UsageError(f"{text}: no such script file, and no shipped script of that name "
-                         f"(shipped scripts: {', '.join(paths.shipped_scripts())})")
-    _say(args, f"{text}: no such file here; using the shipped script {found}")
-    return str(found)
+    return _resolve(args, text, "script")
 
 
 def resolve_trial(args, text) -> str:
     """The trial file for a TRIAL argument: the file, else the shipped trial of that name."""
+    return _resolve(args, text, "trial")
+
+
+def _resolve(args, text, kind):
     from . import paths
 
+    table, ext = (paths.shipped_scripts, ".mcs") if kind == "script" else (paths.shipped_trials, ".c3d")
     text = str(text)
-    if os.path.exists(text):
-        if paths.is_name(text) and _shipped(paths.shipped_trials, text, ".c3d"):
-            _say(args, f"{text}: using the file here, not the shipped trial of that name")
+    found = _shipped(table, text, ext) if paths.is_name(text) else None
+    if os.path.exists(text) or not paths.is_name(text):  # a path: the reader says if it is missing
+        if found is not None and os.path.exists(text):
+            _say(args, f"{text}: using the file here, not the shipped {kind} of that name")
         return text
-    if not paths.is_name(text):
-        return text  # the reader says the file is missing
-    found = paths.trial_path(text)  # DataError listing the shipped trials
-    _say(args, f"{text}: no such file here; using the shipped trial {found}")
+    if found is None:
+        error, what = (UsageError, "script file") if kind == "script" else (DataError, "file")
+        raise error(f"{text}: no such {what}, and no shipped {kind} of that name "
+                    f"(shipped {kind}s: {', '.join(table())})")
+    _say(args, f"{text}: no such file here; using the shipped {kind} {found}")
     return str(found)
 
 
