@@ -5,7 +5,8 @@
    ``python -c pass`` on the same interpreter; also ``import mocaptutor``
    alone. Each is run many times in turn; the figures are the best (the rest
    were slowed by something else) and the median. The goal is on the best
-   difference.
+   difference of wall times; the CPU time of the child (user + system, from
+   ``os.wait4``) is shown beside it, since on a busy machine it says more.
 5. *Batches*: ``mocaptutor -q run SCRIPT GROUP -o DIR --jobs N``, the command
    as a user types it (start-up and worker processes included), on the shipped
    synthetic trials (``chapter_leg``, 8 trials) and the shipped Plug-in Gait
@@ -36,6 +37,7 @@ TABLES = {
     "startup": ("4. Start-up: a fresh Python that imports mocaptutor and reads a trial", [
         ("what", "command", "{}"), ("best_s", "best s", "{:.3f}"), ("median_s", "median s", "{:.3f}"),
         ("over_best_s", "over `pass`, best", "{:.3f}"), ("over_median_s", "over `pass`, median", "{:.3f}"),
+        ("cpu_best_s", "CPU s, best", "{:.3f}"), ("cpu_over_best_s", "CPU over `pass`", "{:.3f}"),
         ("runs", "runs", "{}")]),
     "batch": ("5. Batches: mocaptutor run over the shipped trials", [
         ("set", "trials", "{}"), ("script", "script", "{}"), ("n", "n", "{}"), ("jobs", "--jobs", "{}"),
@@ -52,9 +54,24 @@ def _env():
 
 
 def _wall(cmd, env, cwd) -> float:
+    return _timed(cmd, env, cwd)[0]
+
+
+def _timed(cmd, env, cwd):
+    """(wall seconds, CPU seconds: user + system) of a child process run to its end."""
     t0 = time.perf_counter()
-    subprocess.run(cmd, env=env, cwd=cwd, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
-    return time.perf_counter() - t0
+    proc = subprocess.Popen(cmd, env=env, cwd=cwd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    if hasattr(os, "wait4"):
+        _, status, usage = os.wait4(proc.pid, 0)
+        wall = time.perf_counter() - t0
+        proc.returncode = os.waitstatus_to_exitcode(status)
+        cpu = usage.ru_utime + usage.ru_stime
+    else:  # no rusage of a child here: CPU time unknown
+        proc.wait()
+        wall, cpu = time.perf_counter() - t0, float("nan")
+    if proc.returncode:
+        raise subprocess.CalledProcessError(proc.returncode, cmd)
+    return wall, cpu
 
 
 def startup(runs: int = 20, log=print) -> list:
@@ -64,18 +81,21 @@ def startup(runs: int = 20, log=print) -> list:
     cases = [("python -c pass", "pass"), ("import mocaptutor", "import mocaptutor"),
              ("import mocaptutor; read_c3d(walk)", f"import mocaptutor as mt; mt.read_c3d({walk!r})")]
     times = {label: [] for label, _ in cases}
+    cpu = {label: [] for label, _ in cases}
     for code in (c for _, c in cases):  # warm the file cache and the .pyc files
         _wall([sys.executable, "-c", code], env, cwd)
     for _ in range(runs):  # interleaved, so a busy moment slows all alike
         for label, code in cases:
-            times[label].append(_wall([sys.executable, "-c", code], env, cwd))
-    base = times["python -c pass"]
+            w, c = _timed([sys.executable, "-c", code], env, cwd)
+            times[label].append(w)
+            cpu[label].append(c)
+    base, cbase = times["python -c pass"], cpu["python -c pass"]
     rows = []
     for label, _ in cases:
         t = times[label]
         rows.append({"what": label, "best_s": min(t), "median_s": statistics.median(t),
                      "over_best_s": min(t) - min(base), "over_median_s": statistics.median(t) - statistics.median(base),
-                     "runs": runs})
+                     "cpu_best_s": min(cpu[label]), "cpu_over_best_s": min(cpu[label]) - min(cbase), "runs": runs})
     log(f"start-up: import + read_c3d {rows[-1]['over_best_s']:.3f} s over python -c pass (best of {runs})")
     return rows
 
@@ -115,7 +135,7 @@ def goals(res, add) -> None:
     if r is None:
         return
     text = f"import mocaptutor + first read_c3d <= {GOAL_IMPORT_READ_S:g} s over python -c pass"
-    figure = f"{r['over_best_s']:.3f} s (median {r['over_median_s']:.3f} s)"
+    figure = f"{r['over_best_s']:.3f} s (median {r['over_median_s']:.3f} s; CPU {r['cpu_over_best_s']:.3f} s)"
     if r["runs"] < GOAL_RUNS:
         add(text, figure + f", {r['runs']} runs (a verdict needs {GOAL_RUNS})", None)
     else:

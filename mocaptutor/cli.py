@@ -459,7 +459,8 @@ def add_lessons(sub):
         description="Copy the lesson notebooks into DIR (default ./mocaptutor-lessons) and start "
         "JupyterLab there. A notebook you changed is never overwritten: a later run copies nothing "
         "and says what --update would do; --update adds new lessons and refreshes the ones you "
-        "have not changed. As root, Jupyter is given --allow-root. Options after -- go to Jupyter.",
+        "have not changed. As root, Jupyter is given --allow-root. Options after -- go to Jupyter: "
+        "mocaptutor lessons [DIR] [options] -- [JUPYTER_OPTIONS].",
         epilog="examples:\n"
         "  mocaptutor lessons\n"
         "  mocaptutor lessons ~/course --notebook\n"
@@ -473,9 +474,16 @@ def add_lessons(sub):
                    help="add new lessons and refresh those you have not changed")
     p.add_argument("--no-launch", action="store_true", help="only copy; do not start Jupyter")
     p.add_argument("--notebook", action="store_true", help="open Notebook 7 instead of JupyterLab")
-    p.add_argument("jupyter_args", nargs="*", metavar="-- JUPYTER_OPTION",
-                   help="options for Jupyter, after --")
+    p.set_defaults(jupyter_args=[])  # what follows `--` (split off in main: see jupyter_options)
     return cmd_lessons
+
+
+def jupyter_options(argv):
+    """``(argv, options for Jupyter)``: for ``mocaptutor lessons``, what follows ``--`` goes to Jupyter."""
+    if "lessons" in argv and "--" in argv[argv.index("lessons"):]:
+        i = argv.index("--", argv.index("lessons"))
+        return argv[:i], argv[i + 1:]
+    return argv, []
 
 
 def cmd_lessons(args) -> int:
@@ -534,7 +542,10 @@ def _error(msg: str) -> None:
 def main(argv=None) -> int:
     """Entry point of the ``mocaptutor`` command; returns the exit status."""
     parser = build_parser()
+    argv, jupyter = jupyter_options(list(sys.argv[1:] if argv is None else argv))
     args = parser.parse_args(argv)  # exits with 2 on usage errors
+    if jupyter:
+        args.jupyter_args = jupyter
     try:
         return int(args.handler(args) or OK)
     except SystemExit:

@@ -122,13 +122,15 @@ def test_jupyter_command_as_root_and_not(monkeypatch):
 
 
 @pytest.mark.slow
-def test_jupyterlab_really_starts_in_the_folder(tmp_path):
-    """The command as a student runs it (as root here, in a container): JupyterLab serves the folder."""
+@pytest.mark.parametrize("app", ["JupyterLab", "Notebook"])
+def test_jupyter_really_starts_in_the_folder(tmp_path, app):
+    """The command as a student runs it (as root here, in a container): Jupyter serves the folder."""
     d = tmp_path / "course"
     env = dict(os.environ, PYTHONPATH=str(Path(mt.__file__).parents[1]), JUPYTER_RUNTIME_DIR=str(tmp_path / "rt"))
     log = tmp_path / "jupyter.log"
     with open(log, "w") as err:
-        proc = subprocess.Popen([sys.executable, "-m", "mocaptutor.cli", "lessons", str(d), "--",
+        option = ["--notebook"] if app == "Notebook" else []
+        proc = subprocess.Popen([sys.executable, "-m", "mocaptutor.cli", "lessons", str(d), *option, "--",
                                  "--no-browser", "--port=0"], env=env, stderr=err, stdout=subprocess.DEVNULL)
         try:
             deadline = time.monotonic() + 120
@@ -142,7 +144,17 @@ def test_jupyterlab_really_starts_in_the_folder(tmp_path):
                 proc.kill()
                 proc.wait()
     text = log.read_text()
-    assert "starting JupyterLab" in text and "00_coordinate_systems.ipynb" in text
+    assert f"starting {app}" in text and "00_coordinate_systems.ipynb" in text
     assert "is running at" in text, text[-3000:]
     assert f"Serving notebooks from local directory: {d}" in text
     assert sorted(p.name for p in d.glob("*.ipynb")) == SHIPPED
+
+
+def test_options_after_dashes_go_to_jupyter(capsys, tmp_path, no_jupyter):
+    assert cli.jupyter_options(["lessons", "d", "--notebook", "--", "--port=1", "--ip=0.0.0.0"]) == (
+        ["lessons", "d", "--notebook"], ["--port=1", "--ip=0.0.0.0"])
+    assert cli.jupyter_options(["run", "s.mcs", "--", "-odd.c3d", "-o", "x"]) == (
+        ["run", "s.mcs", "--", "-odd.c3d", "-o", "x"], [])  # elsewhere -- keeps its usual meaning
+    code, _ = lessons(capsys, tmp_path / "c", "--notebook", "--", "--no-browser", "--port=8890")
+    assert code == 0 and no_jupyter[-1][1] == {"notebook": True, "first": tmp_path / "c" / SHIPPED[0],
+                                               "extra": ["--no-browser", "--port=8890"]}
