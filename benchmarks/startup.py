@@ -2,8 +2,8 @@
 
 4. *Start-up*: wall time of a fresh ``python -c`` that imports mocaptutor and
    reads one shipped trial (``mt.read_c3d`` on the synthetic walk), against
-   ``python -c pass`` on the same interpreter; also ``import mocaptutor``
-   alone. Each is run many times in turn; the figures are the best (the rest
+   ``python -c pass`` on the same interpreter; also ``import numpy`` (which
+   any reading of a trial needs) and ``import mocaptutor`` alone. Each is run many times in turn; the figures are the best (the rest
    were slowed by something else) and the median. The goal is on the best
    difference of wall times; the CPU time of the child (user + system, from
    ``os.wait4``) is shown beside it, since on a busy machine it says more.
@@ -78,7 +78,7 @@ def startup(runs: int = 20, log=print) -> list:
     """Rows of table 4: ``python -c pass``, ``import mocaptutor``, import + first ``read_c3d``."""
     env, cwd = _env(), tempfile.gettempdir()  # not the source tree: nothing found by accident
     walk = str(ROOT / "data" / "synthetic" / "walk.c3d")
-    cases = [("python -c pass", "pass"), ("import mocaptutor", "import mocaptutor"),
+    cases = [("python -c pass", "pass"), ("import numpy", "import numpy"), ("import mocaptutor", "import mocaptutor"),
              ("import mocaptutor; read_c3d(walk)", f"import mocaptutor as mt; mt.read_c3d({walk!r})")]
     times = {label: [] for label, _ in cases}
     cpu = {label: [] for label, _ in cases}

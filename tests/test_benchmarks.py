@@ -174,13 +174,15 @@ def test_both_entry_points_parse_options(entry):
 def test_startup_table(quick):
     res, text, _ = quick
     rows = res["startup"]
-    assert [r["what"] for r in rows] == ["python -c pass", "import mocaptutor", "import mocaptutor; read_c3d(walk)"]
+    assert [r["what"] for r in rows] == ["python -c pass", "import numpy", "import mocaptutor",
+                                         "import mocaptutor; read_c3d(walk)"]
     for r in rows:
         assert _finite(r["best_s"], r["median_s"], r["over_best_s"]) and 0 < r["best_s"] <= r["median_s"]
         assert r["runs"] == 5
-    assert rows[0]["over_best_s"] == 0 and rows[2]["over_best_s"] == rows[2]["best_s"] - rows[0]["best_s"]
+    assert rows[0]["over_best_s"] == 0 and rows[3]["over_best_s"] == rows[3]["best_s"] - rows[0]["best_s"]
+    assert rows[3]["cpu_over_best_s"] == rows[3]["cpu_best_s"] - rows[0]["cpu_best_s"]
     head, _, *lines = _section(text, bench.TABLES["startup"][0])
-    assert "over `pass`, best" in head and len(lines) == 3
+    assert "over `pass`, best" in head and "CPU over `pass`" in head and len(lines) == 4
     (goal,) = [g for g in res["goals"] if "read_c3d" in g["goal"]]
     assert goal["status"] == "n/a" and "a verdict needs 20" in goal["figure"]
 
@@ -202,6 +204,7 @@ def test_startup_goal_verdict():
 
     def verdict(over, runs=20):
         res = {"startup": [{"what": "import mocaptutor; read_c3d(walk)", "over_best_s": over, "over_median_s": over,
+                            "cpu_over_best_s": over,
                             "runs": runs}]}
         out = []
         startup.goals(res, lambda text, figure, ok: out.append(ok))
