@@ -190,8 +190,12 @@ def test_startup_table(quick):
 def test_batch_table(quick):
     res, text, _ = quick
     rows = res["batch"]
+    from mocaptutor import paths
+
+    n_pig = len(paths.shipped_trials("btk_pig_lowerbody"))
     assert [(r["script"], r["n"], r["jobs"]) for r in rows] == [
-        ("chapter_leg", 8, 1), ("chapter_leg", 8, 2), ("chapter_on_pig_markers", 4, 1), ("chapter_on_pig_markers", 4, 2)]
+        ("chapter_leg", 8, 1), ("chapter_leg", 8, 2), ("chapter_on_pig_markers", n_pig, 1),
+        ("chapter_on_pig_markers", n_pig, 2)]
     for r in rows:
         assert _finite(r["best_s"], r["trials_per_s"], r["in_trials_s"]) and r["trials_per_s"] == r["n"] / r["best_s"]
         assert 0 < r["in_trials_s"] < r["best_s"] * r["jobs"]

@@ -18,7 +18,8 @@ def test_a_shipped_trial_by_name_is_the_file_read():
 def test_trials_lists_every_shipped_trial():
     assert mt.data.trials("cmu_39") == ["39_01"]
     names = mt.data.trials()
-    assert len(names) == 13 and "walk" in names and "PiG_Calibration3_noFF" in names
+    assert names == list(paths.shipped_trials()) and len(names) >= 13
+    assert {"walk", "straight_leg", "PiG_Calibration3_noFF", "39_01"} <= set(names)
     with pytest.raises(mt.DataError, match="no shipped trial.*39_01"):
         mt.data.trial("wakl")
 

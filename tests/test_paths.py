@@ -62,11 +62,19 @@ def test_names():
     synthetic = list(paths.shipped_trials("synthetic"))
     assert synthetic == ["calibration", "frankenstein", "random", "rom", "squat", "straight_leg", "walk", "walk_noisy"]
     assert list(paths.shipped_trials("cmu_39")) == ["39_01"]
-    assert list(paths.shipped_trials("real")) == ["PiG_Calibration3_FF", "PiG_Calibration3_noFF",
-                                                  "PiG_Motion3_FF", "PiG_Motion3_noFF", "39_01"]
+    real = list(paths.shipped_trials("real"))
+    assert {"PiG_Calibration3_FF", "PiG_Calibration3_noFF", "PiG_Motion3_FF", "PiG_Motion3_noFF", "39_01"} <= set(real)
+    assert real == [n for g in paths.trial_groups()[2:] for n in paths.shipped_trials(g)]  # folder by folder
     assert list(paths.shipped_trials()) == synthetic + list(paths.shipped_trials("real"))
     assert paths.trial_path("walk") == paths.trial_path("walk.c3d") == paths.synthetic_path("walk.c3d")
     with pytest.raises(mt.DataError, match="no shipped group"):
         paths.shipped_trials("moon")
     with pytest.raises(mt.DataError, match=r"moonwalk: no such file, and no shipped trial .*walk_noisy"):
         paths.trial_path("moonwalk")
+
+
+def test_every_shipped_trial_has_its_own_name():
+    files = sorted(paths.data_dir().glob("synthetic/*.c3d")) + sorted(paths.data_dir().glob("real/*/*.c3d"))
+    stems = [p.stem for p in files]
+    assert len(stems) == len(set(stems)), sorted({s for s in stems if stems.count(s) > 1})
+    assert len(paths.shipped_trials()) == len(files)

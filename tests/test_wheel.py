@@ -23,6 +23,7 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 LESSONS = ["00_coordinate_systems.ipynb", "07_the_second_pass.ipynb", "10_real_data.ipynb"]
+N_LESSONS = len(list((ROOT / "notebooks").glob("*.ipynb")))
 
 pytestmark = pytest.mark.slow
 
@@ -110,9 +111,9 @@ def test_lessons_copied_and_notebooks_run_from_there(installed):
     py, bindir, work, env, _, venv = installed
     d = work / "course"
     r = sh([bindir / "mocaptutor", "lessons", d, "--no-launch"], cwd=work, env=env)
-    assert "copied 12 lessons" in r.stderr
+    assert f"copied {N_LESSONS} lessons" in r.stderr
     r = sh([bindir / "mocaptutor", "lessons", d, "--no-launch"], cwd=work, env=env)
-    assert "12 lessons as shipped" in r.stderr
+    assert f"{N_LESSONS} lessons as shipped" in r.stderr
     # which mocaptutor a kernel started from here imports
     probe = {"cells": [{"cell_type": "code", "execution_count": None, "id": "probe", "metadata": {}, "outputs": [],
                         "source": "import mocaptutor, sys\nprint(mocaptutor.__file__)\nprint(mocaptutor.paths.data_dir())"}],
