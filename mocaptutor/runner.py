@@ -28,7 +28,8 @@ from .frame_runner import run_frames
 from .result import Result, SingularReport, Step, _Marker, _value, _versions
 from .script.commands import Chord, Copy, Move, Orient, Position, Rotate, Script
 from .script.parser import parse_script
-from .singular import DEFAULT_TOL, orient_basis, singular_error
+from .limits import check_memory, run_estimate
+from .singular import DEFAULT_TOL, check_tol, orient_basis, singular_error
 from .trial import Trial
 
 __all__ = ["run", "Result", "Step", "SingularReport"]
@@ -87,6 +88,13 @@ def _check_names(script: Script, cmds, trial: Trial):
         made.add(c.target)
 
 
+def _script_tol(script, c, value):
+    try:
+        return check_tol(value, "tol=")
+    except ValueError as exc:
+        raise ScriptError(str(exc), c.line, c.column, script.source) from None
+
+
 def run(script, trial: Trial, params: dict | None = None, engine: str = "vector", stop: int | None = None,
         passes=None, singular: str | None = None, tol: float | None = None, trace: bool = True,
         previous: "Result | None" = None) -> "Result":
@@ -128,14 +136,17 @@ def run(script, trial: Trial, params: dict | None = None, engine: str = "vector"
         trial = trial.to_units(script.units)
     cmds = [(i, c) for i, c in _select(script, stop, passes) if c.applies(trial.markers)]
     _check_names(script, cmds, trial)
+    check_memory(run_estimate(len(cmds), len(trial.markers), trial.n_frames),
+                 f"running {script.source} ({len(cmds)} commands) over {trial.n_frames} frames",
+                 "run fewer frames at a time (Trial.frames) or with trace=False")
     default_policy = singular or script.singular
-    default_tol = tol if tol is not None else (script.tol if script.tol is not None else DEFAULT_TOL)
+    default_tol = check_tol(tol, "tol") if tol is not None else (script.tol if script.tol is not None else DEFAULT_TOL)
     plan = []
     for i, c in cmds:
         nums = tuple(_value(e, values, c, script) for e in c.exprs())
         if isinstance(c, Orient):
             policy = c.policy or default_policy
-            t = nums[0] if c.tol is not None else default_tol
+            t = _script_tol(script, c, nums[0]) if c.tol is not None else default_tol
             plan.append((i, c, nums, policy, t))
         elif isinstance(c, Chord):  # undefined frames are flagged, or stop the run under "error"
             plan.append((i, c, nums, "error" if default_policy == "error" else "flag", None))

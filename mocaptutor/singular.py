@@ -163,6 +163,15 @@ def _hold(e1, e2, singular, no_e1, tol):
             e2[b] = np.where(ok[:, None], v / nv[:, None], np.nan)
 
 
+def check_tol(tol, what="tol") -> float:
+    """``tol`` as a float, refused unless 0 < tol < 1 (a sine): NaN, 0 or less would switch detection off."""
+    t = float(tol)
+    if not 0.0 < t < 1.0:  # also False for NaN
+        raise ValueError(f"{what} must be a sine between 0 and 1 (e.g. {DEFAULT_TOL:g}), got {t!r}; "
+                         "0, a negative number or NaN would never flag a singular frame")
+    return t
+
+
 def runs(mask: np.ndarray):
     """Runs of True in a boolean series, as a list of (start, stop) index pairs (stop exclusive)."""
     m = np.concatenate(([False], np.asarray(mask, bool), [False]))

@@ -101,8 +101,11 @@ def bvh_motion(result, order="ZXY", scale=1.0, up="y", fill="hold"):
         C = UP[str(up).lower()]
     except KeyError:
         raise ValueError(f"up must be 'y' or 'z', got {up!r}") from None
-    tree = build_tree(result.joints)
-    bones = bone_offsets(result)
+    try:
+        tree = build_tree(result.joints)
+        bones = bone_offsets(result)
+    except DataError as exc:  # name the script: "the script declares no joints" says which one
+        raise DataError(f"{result.script.source}: {exc}") from None
     offsets = {tree[0].name: np.zeros(3)}
     offsets.update({k: b.offset * scale for k, b in bones.items()})
 

@@ -150,6 +150,7 @@ def check_c3d(path) -> C3DLayout:
     kind = _PROCESSORS[proc]
     endian = "<"
     params = _walk_parameters(path, pbytes, endian)
+    _check_types(path, params)
 
     w = struct.unpack("<256H", head)
     n_points, analog_total, first, last, data_block = w[1], w[2], w[3], w[4], w[8]
@@ -217,6 +218,34 @@ def check_c3d(path) -> C3DLayout:
             f"{size} (room for {have} frames)",
         )
     return C3DLayout(size, kind, n_points, n_frames, analog_total, data_start, bpf, float_data, params)
+
+
+#: Numeric parameters that ezc3d reads for the file's layout: each must be a number with a value.
+_LAYOUT_NUMBERS = (("POINT", "USED"), ("POINT", "FRAMES"), ("POINT", "DATA_START"), ("POINT", "SCALE"),
+                   ("POINT", "RATE"), ("ANALOG", "USED"), ("ANALOG", "RATE"), ("ANALOG", "GEN_SCALE"))
+
+
+def _check_types(path, params):
+    """Parameter types and dimensions that ezc3d cannot read (it crashes on them).
+
+    - a text (char) parameter with no dimensions: ezc3d expects at least one (the string length);
+    - a parameter that gives the layout (``POINT:USED``, ``ANALOG:RATE``, ...) stored as text or
+      holding no value.
+    """
+    for (group, name), (typ, dims, raw) in params.items():
+        if typ == -1 and not dims:
+            raise _bad(path, f"parameter {group}:{name} is text with 0 dimensions (text needs at least "
+                             f"one: its length)")
+    for key in _LAYOUT_NUMBERS:
+        rec = params.get(key)
+        if rec is None:
+            continue
+        typ, dims, raw = rec
+        label = f"{key[0]}:{key[1]}"
+        if typ == -1:
+            raise _bad(path, f"parameter {label} is stored as text, it must be a number")
+        if len(raw) < abs(typ):
+            raise _bad(path, f"parameter {label} holds no value (dimensions {dims})")
 
 
 def _words(rec):

@@ -17,7 +17,7 @@ from pathlib import Path
 
 from ..errors import ScriptError
 from ..frames import parse_axis
-from ..singular import POLICIES
+from ..singular import POLICIES, check_tol
 from ..trial import normalize_units
 from ..angles import check_sequence
 from .commands import (
@@ -145,6 +145,8 @@ class _Parser:
         self.pass_name = "1"
         self.made = {}  # virtual marker -> line where first made
         self.made_later = {}
+        self._joint_names = set()
+        self._angle_names = set()
 
     def err(self, msg, line, col):
         return ScriptError(msg, line, col, self.source)
@@ -388,6 +390,7 @@ class _Parser:
             raise self.err("policy=fallback needs a marker: add fallback=NAME", n, opts["policy"].col)
         if "tol" in opts:
             tol = self._expr(opts["tol"], n)
+            self._tol(tol.evaluate(self.script.params), n, opts["tol"].col)
         return Orient(target=target, m2=m2, a1=a1, m3=m3, a2=a2, policy=policy, fallback=fallback,
                       tol=tol, form=form, **self._base(n, head, raw))
 
@@ -429,7 +432,13 @@ class _Parser:
                            n, pos[0].col)
         self.script.singular = policy
         if "tol" in opts:
-            self.script.tol = self._expr(opts["tol"], n).evaluate(self.script.params)
+            self.script.tol = self._tol(self._expr(opts["tol"], n).evaluate(self.script.params), n, opts["tol"].col)
+
+    def _tol(self, value, n, col):
+        try:
+            return check_tol(value, "tol=")
+        except ValueError as exc:
+            raise self.err(str(exc), n, col) from None
 
     def _decl_pass(self, args, n, head):
         self._count("pass", args, 1, n, head)
@@ -453,8 +462,9 @@ class _Parser:
             raise self.err(f"{rest[2].text!r}: expected an Euler sequence such as ZXY", n, rest[2].col)
         name = self._name(rest[0], n, "joint")
         parent = self._name(rest[1], n, "joint") if len(rest) == 2 else None
-        if any(j.name == name for j in self.script.joints):
+        if name in self._joint_names:
             raise self.err(f"joint {name!r} is declared twice", n, rest[0].col)
+        self._joint_names.add(name)
         if parent == name:
             raise self.err(f"joint {name!r} cannot be its own parent", n, rest[1].col)
         self.script.joints.append(Joint(name, parent, seq, n, rest[0].col))
@@ -490,8 +500,9 @@ class _Parser:
                 offs.append(self._expr(_Tok(p, col), n))
                 col += len(p) + 1
             offset = tuple(offs)
-        if any(a.name == name for a in self.script.angle_outputs):
+        if name in self._angle_names:
             raise self.err(f"angle output {name!r} is declared twice", n, pos[0].col)
+        self._angle_names.add(name)
         self.script.angle_outputs.append(
             AngleOutput(name, prox, dist, seq, sign, order, offset, n, pos[0].col))
 
@@ -507,17 +518,21 @@ class _Parser:
             if j.parent is not None and j.parent not in names:
                 raise self.err(f"joint {j.name!r} has parent {j.parent!r}, which is not a joint "
                                f"(add: joint {j.parent} ...)", j.line, j.column)
-        # no cycles
+        # no cycles: walk up from each joint, stopping at a joint already known to reach a root
+        # (so every joint is visited once: linear in the number of joints)
         parent = {j.name: j.parent for j in self.script.joints}
+        rooted = set()
         for j in self.script.joints:
-            seen = set()
+            path, on_path = [], set()
             k = j.name
-            while k is not None:
-                if k in seen:
+            while k is not None and k not in rooted:
+                if k in on_path:
                     raise self.err(f"the joints around {j.name!r} form a loop; a skeleton is a tree",
                                    j.line, j.column)
-                seen.add(k)
+                on_path.add(k)
+                path.append(k)
                 k = parent.get(k)
+            rooted.update(path)
 
 
 def _is_number(t: str) -> bool:
