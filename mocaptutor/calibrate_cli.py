@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import re
 import sys
 
 import numpy as np
@@ -72,12 +73,18 @@ def _centre(text):
     return name, markers
 
 
+def plain_text(rst: str) -> str:
+    """reStructuredText markup (````code````, ``:func:`name```) as plain text, for ``--help``."""
+    text = re.sub(r":[a-z]+:`~?([^`]+)`", r"\1", rst)
+    return text.replace("``", "")
+
+
 def add_calibrate_command(subparsers):
     """Add ``calibrate`` to an argparse sub-parsers object; returns the handler ``handler(args) -> int``."""
     p = subparsers.add_parser(
         "calibrate",
         help="find script parameters from a known pose or from motion (13.5.6) and write a fitted script",
-        description=__doc__.split("\n\n", 1)[1],
+        description=plain_text(__doc__.split("\n\n", 1)[1]),
         epilog=EXAMPLES,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
@@ -187,13 +194,13 @@ def cmd_calibrate(args) -> int:
     from .io.safe import refuse_overwrite
 
     if not os.path.isfile(args.script):
-        raise mt.ScriptError(f"{args.script}: no such script file")
+        raise mt.ScriptError("no such script file", source=args.script)
     refuse_overwrite(args.output, [args.script, args.trial])
     script = mt.load_script(args.script)
     for name in list(dict(args.param)) + list(dict(args.bounds)) + list(args.free or []):
         if name not in script.params:
-            raise mt.ScriptError(f"{args.script}: no parameter {name!r} (the script has: "
-                                 f"{', '.join(script.params) or 'none'})")
+            raise mt.ScriptError(f"no parameter {name!r} (the script has: "
+                                 f"{', '.join(script.params) or 'none'})", source=args.script)
     trial = read_c3d(args.trial)
     start = dict(args.param)
     if args.method == "pose":

@@ -6,19 +6,23 @@ trial). Each sub-command is one function decorated with :func:`subcommand`
 that adds its arguments and returns the function that carries it out; adding
 one means writing one such function.
 
-Exit status: 0 ok, 1 ``check`` found something, 2 usage or script error,
-3 data error (unreadable trial, output refused...), 4 internal error (a bug:
-rerun with ``--debug`` for the traceback). Errors are one line on stderr.
+Exit status, one per condition: 0 ok (warnings included), 1 ``check`` found an
+error (or a warning, with ``--strict``), 2 usage or script error, 3 data error
+(unreadable trial, output refused, frames or outputs undefined: a singular frame
+under ``--singular error``, ``--fill report``, an output undefined in every
+frame), 4 internal error (a bug: rerun with ``--debug`` for the traceback).
+Errors are one line on stderr.
 """
 from __future__ import annotations
 
 import argparse
+import math
 import os
 import sys
 import textwrap
 from pathlib import Path
 
-from .errors import DataError, MocaptutorError, ScriptError
+from .errors import DataError, MocaptutorError, ScriptError, SingularError
 
 OK, FINDINGS, USAGE, DATA, INTERNAL = 0, 1, 2, 3, 4
 
@@ -34,8 +38,9 @@ EPILOG = textwrap.dedent(
       mocaptutor calibrate data/scripts/full_body.mcs data/synthetic/calibration.c3d --known truth --free root_tilt hip_width knee_offset -o fitted.mcs
       mocaptutor calibrate data/scripts/full_body.mcs data/synthetic/rom.c3d --method self -o fitted.mcs
 
-    exit status: 0 ok, 1 check found something, 2 usage or script error,
-    3 data error, 4 internal error (rerun with --debug)
+    exit status: 0 ok, 1 check found an error (or a warning with --strict),
+    2 usage or script error, 3 data error (also: frames or outputs undefined),
+    4 internal error (rerun with --debug)
     """
 )
 
@@ -70,6 +75,34 @@ def _param(text: str):
         raise argparse.ArgumentTypeError(f"value of {name.strip()} must be a number, got {value!r}") from None
 
 
+def _number(kind):
+    """An argparse type: a finite float that is ``positive``, ``nonneg`` (>= 0) or a ``sine`` in (0, 1)."""
+    def parse(text):
+        try:
+            v = float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+        ok = {"positive": v > 0, "nonneg": v >= 0, "sine": 0 < v < 1}[kind] and math.isfinite(v)
+        if not ok:
+            want = {"positive": "a finite number > 0", "nonneg": "a finite number >= 0",
+                    "sine": "a sine between 0 and 1 (e.g. 0.001); 0, negative or NaN would never "
+                            "flag a singular frame"}[kind]
+            raise argparse.ArgumentTypeError(f"expected {want}, got {text!r}")
+        return v
+    parse.__name__ = kind + " number"
+    return parse
+
+
+def _count(text):
+    try:
+        v = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
+    if v < 0:
+        raise argparse.ArgumentTypeError(f"expected a whole number >= 0, got {text!r}")
+    return v
+
+
 @subcommand
 def add_run(sub):
     p = sub.add_parser(
@@ -93,14 +126,15 @@ def add_run(sub):
                    help="set a script parameter (repeatable)")
     p.add_argument("--singular", choices=("flag", "hold", "error"), default=None,
                    help="policy for singular orient frames, overriding the script's")
-    p.add_argument("--tol", type=float, default=None, help="singular tolerance (sine), overriding the script's")
+    p.add_argument("--tol", type=_number("sine"), default=None,
+                   help="singular tolerance (a sine in (0, 1)), overriding the script's")
     p.add_argument("--order", default="ZXY", help="BVH rotation channel order (default ZXY)")
     p.add_argument("--up", choices=("y", "z"), default="y", help="the lab's up axis, for BVH (default y)")
-    p.add_argument("--scale", type=float, default=1.0, help="BVH length scale (default 1)")
+    p.add_argument("--scale", type=_number("positive"), default=1.0, help="BVH length scale (default 1)")
     p.add_argument("--fill", choices=("hold", "interpolate", "report"), default="hold",
                    help="BVH frames with an undefined pose: hold the last good one, interpolate, "
                    "or report them as an error (default hold)")
-    p.add_argument("--axis-length", type=float, default=None,
+    p.add_argument("--axis-length", type=_number("positive"), default=None,
                    help="length of the C3D axis-tip points in the script's units (default 100 mm)")
     return cmd_run
 
@@ -117,6 +151,9 @@ def _outputs(args, n_trials):
         return [out], False
     if out.exists() and not out.is_dir():
         raise UsageError(f"{args.output}: several trials need a directory as output")
+    if not out.is_dir() and not args.output.endswith(os.sep) and out.suffix.lower() in (".c3d", ".bvh", ".csv"):
+        raise UsageError(f"{args.output}: {n_trials} trials cannot go to one {out.suffix} file; give a "
+                         f"directory (e.g. -o results/ --format {out.suffix[1:].lower()}) or one trial")
     fmt = args.format or "c3d"
     stem = Path(args.script).stem
     names = [out / f"{Path(t).stem}-{stem}.{fmt}" for t in args.trials]
@@ -206,12 +243,14 @@ def add_check(sub):
         "check",
         help="lint a script: syntax, markers missing from a trial, unused parameters, book punctuation",
         description="Print one 'file:line:col: severity: message' line per finding. "
-        "Exit status 1 when there is any finding, 0 when there is none.",
+        "Exit status 1 when there is an error (the script does not parse, or the trial lacks a "
+        "marker it reads), 0 when there are only warnings or nothing; with --strict warnings count too.",
         epilog="example:\n  mocaptutor check data/scripts/chapter_leg.mcs --trial data/synthetic/walk.c3d\n",
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     p.add_argument("script", help="script file (.mcs)")
     p.add_argument("--trial", default=None, help="C3D trial whose markers the script must find")
+    p.add_argument("--strict", action="store_true", help="exit 1 on warnings too")
     return cmd_check
 
 
@@ -229,7 +268,8 @@ def cmd_check(args) -> int:
     findings = mt.lint(text, trial=trial, source=args.script)
     for f in findings:
         print(f"{args.script}:{f.line}:{f.column}: {f.severity}: {f.message}")
-    return FINDINGS if findings else OK
+    failing = findings if args.strict else [f for f in findings if f.severity == "error"]
+    return FINDINGS if failing else OK
 
 
 # --------------------------------------------------------------------------- info
@@ -249,6 +289,8 @@ def add_info(sub):
 
 def trial_info(trial) -> str:
     """A plain-text description of a trial (what ``mocaptutor info`` prints)."""
+    import numpy as np
+
     F = trial.n_frames
     last = trial.first_frame + F - 1
     lines = [
@@ -276,8 +318,12 @@ def trial_info(trial) -> str:
         lines.append(f"events:      {len(trial.events)}")
         for e in trial.events:
             ctx = f"{e.context} " if e.context else ""
-            frame = int(round(e.time * trial.rate)) + 1
-            lines.append(f"  {e.time:9.3f} s  frame {frame:6d}  {ctx}{e.label}")
+            if np.isfinite(e.time) and abs(e.time * trial.rate) < 2**62:
+                frame = f"{int(round(e.time * trial.rate)) + 1:6d}"
+            else:  # a corrupt time: shown as it is, with no frame
+                frame = f"{'?':>6}"
+                ctx = f"(time is not a finite number) {ctx}"
+            lines.append(f"  {e.time:9.3f} s  frame {frame}  {ctx}{e.label}")
     return "\n".join(lines)
 
 
@@ -301,11 +347,16 @@ def add_synth(sub):
     )
     p.add_argument("motion", help="motion name (walk, squat, straight_leg, ...)")
     p.add_argument("-o", "--output", required=True, help="C3D file to write")
-    p.add_argument("--seconds", type=float, default=None)
-    p.add_argument("--rate", type=float, default=120.0, help="frames per second (default 120)")
-    p.add_argument("--noise-mm", type=float, default=0.0, help="Gaussian noise, mm (default 0)")
-    p.add_argument("--markers", choices=("full", "cluster", "both"), default="full")
-    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--seconds", type=_number("positive"), default=None,
+                   help="duration in seconds (default: the motion's own, e.g. 2 for walk)")
+    p.add_argument("--rate", type=_number("positive"), default=120.0, help="frames per second (default 120)")
+    p.add_argument("--noise-mm", type=_number("nonneg"), default=0.0,
+                   help="Gaussian noise, standard deviation per coordinate, mm (default 0)")
+    p.add_argument("--markers", choices=("full", "cluster", "both"), default="full",
+                   help="marker set: full (one marker per landmark), cluster (rigid clusters) or both "
+                   "(default full)")
+    p.add_argument("--seed", type=_count, default=0,
+                   help="random seed, a whole number >= 0 (default 0); the same seed gives the same trial")
     return cmd_synth
 
 
@@ -321,8 +372,6 @@ def cmd_synth(args) -> int:
         raise UsageError(f"unknown motion {args.motion!r}; choose one of {', '.join(sorted(MOTIONS))}")
     if not args.output.lower().endswith(".c3d"):
         raise UsageError(f"{args.output}: the output must be a .c3d file")
-    if not args.rate > 0:
-        raise UsageError(f"--rate must be positive, got {args.rate:g}")
     perf = perform(args.motion, seconds=args.seconds, rate=args.rate, noise_mm=args.noise_mm,
                                 markers=args.markers, seed=args.seed)
     with atomic_output(args.output, suffix=".c3d") as tmp:
@@ -402,7 +451,9 @@ def main(argv=None) -> int:
 
 def _classify(exc: BaseException):
     """Exit status and one-line message of an exception."""
-    if isinstance(exc, (UsageError, ScriptError)):  # ScriptError includes SingularError
+    if isinstance(exc, SingularError):  # undefined frames are a property of the data, as for --fill report
+        return DATA, str(exc)
+    if isinstance(exc, (UsageError, ScriptError)):
         return USAGE, str(exc)
     if isinstance(exc, DataError):
         return DATA, str(exc)

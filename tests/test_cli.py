@@ -120,10 +120,11 @@ def test_script_syntax_error_exit_2(capsys, tmp_path):
     assert not (tmp_path / "x.c3d").exists()
 
 
-def test_singular_error_policy_exit_2(capsys, tmp_path):
+def test_singular_error_policy_exit_3(capsys, tmp_path):
+    # undefined frames are a data condition: the same exit status as --fill report
     code, _, err = run(capsys, "run", LEG, STRAIGHT, "-o", tmp_path / "x.c3d", "--singular", "error")
     line = one_error_line(err)
-    assert code == 2 and f"{LEG}:35:1: orient is singular" in line and "first at frame" in line
+    assert code == 3 and f"{LEG}:35:1: orient is singular" in line and "first at frame" in line
     assert not (tmp_path / "x.c3d").exists()
 
 
@@ -165,8 +166,20 @@ def test_output_equal_to_input_is_refused(capsys, tmp_path):
 
 
 def test_skeleton_missing_for_bvh_exit_3(capsys, tmp_path):
-    code, _, err = run(capsys, "run", SCRIPTS / "pig_lowerbody.mcs", PIG / "PiG_Motion3_FF.c3d", "-o", tmp_path / "x.bvh")
+    # (pig_lowerbody.mcs now has a skeleton: a script without joint lines stands in for it)
+    bare = tmp_path / "bare.mcs"
+    bare.write_text("units mm\nposition PELVIS RASI LASI 0.5\n")
+    code, _, err = run(capsys, "run", bare, PIG / "PiG_Motion3_FF.c3d", "-o", tmp_path / "x.bvh")
     assert code == 3 and "no joints" in one_error_line(err)
+    assert one_error_line(err).startswith(f"mocaptutor: error: {bare}: the script declares no joints")
+
+
+def test_pig_script_exports_to_bvh(capsys, tmp_path):
+    code, _, err = run(capsys, "-q", "run", SCRIPTS / "pig_lowerbody.mcs", PIG / "PiG_Motion3_FF.c3d",
+                       "-o", tmp_path / "x.bvh", "--up", "z")
+    assert code == 0, err
+    text = (tmp_path / "x.bvh").read_text()
+    assert "ROOT PELVIS" in text and "JOINT LFOOTJ" in text and "Frames: 293" in text
 
 
 def test_corrupt_files_through_the_cli(tmp_path):
@@ -202,8 +215,9 @@ def test_internal_error_exit_4_and_debug_traceback(capsys, monkeypatch):
 
 
 def test_check_findings_exit_1(capsys):
-    code, out, _ = run(capsys, "check", LEG)
+    code, out, _ = run(capsys, "check", LEG, "--strict")
     assert code == 1
+    assert run(capsys, "check", LEG)[:2] == (0, out)  # warnings alone: listed, exit 0
     lines = out.splitlines()
     assert lines and all(l.startswith(f"{LEG}:") for l in lines)
     assert any("book punctuation" in l for l in lines)

@@ -79,12 +79,27 @@ def _param(c, group, name, default=None):
         return default
 
 
+def _text(s) -> str:
+    """A C3D string as text: ezc3d hands on bytes that are not UTF-8 as surrogates; those bytes
+    are read as Latin-1 (the 8-bit code page C3D writers of the time used) instead."""
+    s = str(s)
+    try:
+        s.encode("utf-8")
+        return s
+    except UnicodeEncodeError:
+        raw = s.encode("utf-8", "surrogateescape")
+        try:
+            return raw.decode("utf-8")
+        except UnicodeDecodeError:
+            return raw.decode("latin-1")
+
+
 def _strings(v) -> list:
     if v is None:
         return []
     if isinstance(v, str):
-        return [v]
-    return [str(s) for s in v]
+        return [_text(v)]
+    return [_text(s) for s in v]
 
 
 def point_labels(c) -> list:
@@ -147,6 +162,8 @@ def _first_frame(c) -> int:
 def _trial_from_ezc3d(c, path, units) -> Trial:
     labels = point_labels(c)
     pts = np.asarray(c["data"]["points"], dtype=float)
+    if pts.ndim != 3 or pts.shape[2] == 0:
+        raise DataError(f"{path}: the file holds 0 frames")
     n_pts = pts.shape[1]
     if len(labels) < n_pts:
         labels += [""] * (n_pts - len(labels))

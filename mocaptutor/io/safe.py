@@ -9,12 +9,20 @@ Every writer of mocaptutor goes through :func:`atomic_output`:
   an existing file of that name is untouched;
 - an output path that is one of the inputs (the same file, also through a
   symbolic link, a hard link or another spelling of the path) is refused before
-  anything is written.
+  anything is written;
+- an existing output that is read-only is refused, not replaced; a writable one
+  that is replaced keeps its permission bits;
+- the temporary file has a recognisable name, ``.NAME.mocaptutor-PID-XXXX.tmpEXT``.
+  A writer killed outright (SIGKILL, power loss) cannot remove it, so the next
+  write of the same output removes every such file whose process is gone.
 """
 from __future__ import annotations
 
 import contextlib
+import glob
 import os
+import re
+import stat
 import tempfile
 
 from ..errors import DataError
@@ -50,6 +58,62 @@ def refuse_overwrite(path, inputs) -> None:
             continue
         if same_file(path, inp):
             raise DataError(f"{os.fspath(path)}: refusing to overwrite the input file {os.fspath(inp)}")
+
+
+_TMP_TAG = ".mocaptutor-"
+
+
+def _temp_prefix(path) -> str:
+    return "." + os.path.basename(path) + _TMP_TAG
+
+
+def _alive(pid: int) -> bool:
+    if pid <= 0:
+        return False
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except OSError:  # e.g. PermissionError: it exists but belongs to someone else
+        return True
+    return True
+
+
+def remove_stale_temporaries(path) -> list:
+    """Remove the temporary files a killed writer of ``path`` left behind; returns their paths.
+
+    Only files named like :func:`atomic_output`'s temporaries of this very output
+    (``.NAME.mocaptutor-PID-...``) whose process ``PID`` no longer runs are removed.
+    """
+    path = os.fspath(path)
+    directory = os.path.dirname(os.path.abspath(path))
+    prefix = _temp_prefix(path)
+    removed = []
+    for tmp in glob.glob(os.path.join(glob.escape(directory), glob.escape(prefix) + "*")):
+        m = re.match(r"(\d+)-", os.path.basename(tmp)[len(prefix):])
+        if m is None or _alive(int(m.group(1))):
+            continue
+        with contextlib.suppress(OSError):
+            os.unlink(tmp)
+            removed.append(tmp)
+    return removed
+
+
+def _check_destination(path):
+    """Refuse to replace a read-only file; return the mode a replacement keeps (None: a new file)."""
+    try:
+        st = os.stat(path)
+    except FileNotFoundError:
+        return None
+    except OSError as exc:
+        raise DataError(f"{path}: cannot check the output: {exc.strerror or exc}") from None
+    if not stat.S_ISREG(st.st_mode):
+        return None
+    mode = stat.S_IMODE(st.st_mode)
+    if not mode & 0o222 or not os.access(path, os.W_OK):
+        raise DataError(f"{path}: the file is read-only; it is not replaced (make it writable, "
+                        "or write to another name)")
+    return mode
 
 
 @contextlib.contextmanager
@@ -93,10 +157,13 @@ def atomic_output(path, inputs=(), suffix: str | None = None):
         raise DataError(f"{path}: the directory {directory} does not exist")
     if os.path.isdir(path):
         raise DataError(f"{path}: is a directory, expected a file name")
+    keep_mode = _check_destination(path)
     if suffix is None:
         suffix = os.path.splitext(path)[1]
+    remove_stale_temporaries(path)
     try:
-        fd, tmp = tempfile.mkstemp(prefix="." + os.path.basename(path) + ".", suffix=".tmp" + suffix, dir=directory)
+        fd, tmp = tempfile.mkstemp(prefix=_temp_prefix(path) + f"{os.getpid()}-", suffix=".tmp" + suffix,
+                                   dir=directory)
     except OSError as exc:
         raise DataError(f"{path}: cannot write in {directory}: {exc.strerror or exc}") from None
     os.close(fd)
@@ -104,10 +171,12 @@ def atomic_output(path, inputs=(), suffix: str | None = None):
         yield tmp
         if not os.path.exists(tmp):
             raise DataError(f"{path}: the writer produced no file")
-        # keep the usual permissions of a new file (mkstemp makes it 0600)
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)
+        # a replaced file keeps its mode; a new one gets the usual permissions (mkstemp makes 0600)
+        if keep_mode is None:
+            umask = os.umask(0)
+            os.umask(umask)
+            keep_mode = 0o666 & ~umask
+        os.chmod(tmp, keep_mode)
         os.replace(tmp, path)
     except BaseException:
         with contextlib.suppress(OSError):

@@ -122,6 +122,8 @@ def parse_script(text: str, source: str = "<script>") -> Script:
     """
     if not isinstance(text, str):
         raise ScriptError("a script is text", source=source)
+    if text.startswith("\ufeff"):  # a byte-order mark some editors write first: not part of line 1
+        text = text[1:]
     return _Parser(text, source).parse()
 
 

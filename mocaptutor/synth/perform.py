@@ -25,6 +25,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.spatial.transform import Rotation
 
+from ..limits import check_memory
 from ..trial import Trial, normalize_units, unit_scale
 from .body import Body, Pose, forward_kinematics, local_angles
 from .markers import MARKER_OFFSETS, corrupt, marker_positions, marker_set
@@ -183,6 +184,11 @@ def _misplacement(misplace) -> dict:
     return {k: np.asarray(DEFAULT_MISPLACEMENT_MM, dtype=float) for k in misplace}
 
 
+#: Bytes a synthetic trial needs per frame while it is made and saved (measured: about 14 kB
+#: to make one with the full marker set, as much again to write it).
+SYNTH_BYTES_PER_FRAME = 32 * 1024
+
+
 def perform(motion: str = "walk", seconds: float | None = None, rate: float = 120.0, *,
             noise_mm: float = 0.0, tissue_mm: float = 0.0, gaps=0, gap_frames=(5, 30),
             misplace=None, markers: str = "full", seed: int = 0, body: Body | None = None,
@@ -227,7 +233,17 @@ def perform(motion: str = "walk", seconds: float | None = None, rate: float = 12
     units = normalize_units(units)
     if seconds is None:
         seconds = DEFAULT_SECONDS.get(motion, 2.0)
+    for name, v in (("seconds", seconds), ("rate", rate)):
+        if not (np.isfinite(v) and v > 0):
+            raise ValueError(f"{name} must be a positive finite number, got {v!r}")
+    for name, v in (("noise_mm", noise_mm), ("tissue_mm", tissue_mm)):
+        if not (np.isfinite(v) and v >= 0):
+            raise ValueError(f"{name} must be a finite number >= 0, got {v!r}")
+    if int(seed) < 0:
+        raise ValueError(f"seed must be >= 0, got {seed!r}")
     F = max(int(round(seconds * rate)), 1)
+    check_memory(F * SYNTH_BYTES_PER_FRAME, f"a synthetic trial of {F} frames ({seconds:g} s at {rate:g} Hz)",
+                 "ask for fewer seconds or a lower rate")
     t = np.arange(F) / float(rate)
     motion_ss, noise_ss = np.random.SeedSequence(int(seed)).spawn(2)
     pose = make_pose(motion, t, np.random.default_rng(motion_ss), body, **(options or {}))
