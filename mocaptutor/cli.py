@@ -124,6 +124,13 @@ def add_run(sub):
                    help="format of the files written into a directory (default c3d)")
     p.add_argument("--param", action="append", type=_param, default=[], metavar="NAME=VALUE",
                    help="set a script parameter (repeatable)")
+    p.add_argument("--static", default=None, metavar="STATIC",
+                   help="a static (standing) trial: what the script's static step needs (the Plug-in Gait "
+                   "foot offsets, FlatFoot) is measured on it and used for every TRIAL; prints where each "
+                   "parameter came from")
+    p.add_argument("--param-units", choices=("rad", "deg"), default="rad",
+                   help="unit of the angle parameters stored in the trials' PROCESSING groups (Vicon "
+                   "Workstation stores the static foot offsets in degrees: deg; default rad)")
     p.add_argument("--singular", choices=("flag", "hold", "error"), default=None,
                    help="policy for singular orient frames, overriding the script's")
     p.add_argument("--tol", type=_number("sine"), default=None,
@@ -196,6 +203,7 @@ def cmd_run(args) -> int:
         except OSError as exc:
             raise DataError(f"{args.output}: cannot make the directory: {exc.strerror or exc}") from None
     pairs = list(zip(args.trials, outs))
+    static = read_c3d(args.static) if args.static else None
     worst = OK
     bar = None
     if len(pairs) > 1 and not args.quiet:
@@ -206,9 +214,9 @@ def cmd_run(args) -> int:
         for trial_path, out in pairs:
             try:
                 trial = read_c3d(trial_path)
-                result = mt.run(script, trial, params=params, singular=args.singular, tol=args.tol)
-                for rep in result.reports:
-                    _say(args, f"{args.script}: {rep}")
+                result = mt.run(script, trial, params=params, singular=args.singular, tol=args.tol,
+                                static=static, param_units=args.param_units)
+                _report_run(args, result, trial_path, show_table=static is not None)
                 _write(result, out, args)
                 if not args.quiet and bar is None:
                     print(f"{out}", file=sys.stderr)
@@ -224,6 +232,30 @@ def cmd_run(args) -> int:
         if bar is not None:
             bar.close()
     return worst
+
+
+def _report_run(args, result, trial_path, show_table=False):
+    """Print a run's parameter table (with --static), notes, warnings and singular reports; refuse
+    a result with an output undefined in every frame (DataError), warn above 10% undefined."""
+    from .undefined import WARN_FRACTION, undefined_outputs
+
+    setup = result.setup
+    if show_table:
+        _say(args, f"{trial_path}: parameters\n" + textwrap.indent(setup.table_text(), "  "))
+    for note in setup.notes:
+        _say(args, f"{trial_path}: note: {note}")
+    for w in setup.warnings:  # shown even with -q: a value that is probably wrong is never silent
+        print(f"{trial_path}: warning: {w}", file=sys.stderr)
+    for rep in result.reports:
+        _say(args, f"{args.script}: {rep}")
+    undefined = undefined_outputs(result)
+    dead = [u for u in undefined if u.everywhere]
+    for u in undefined:
+        if not u.everywhere and u.fraction > WARN_FRACTION:
+            print(f"{trial_path}: warning: {u}", file=sys.stderr)
+    if dead:
+        more = f" (and {len(dead) - 1} more output{'s' if len(dead) > 2 else ''})" if len(dead) > 1 else ""
+        raise DataError(f"{trial_path}: {dead[0]}{more}; nothing written")
 
 
 def _load_script(path):
@@ -266,10 +298,31 @@ def cmd_check(args) -> int:
         raise UsageError(f"{args.script}: cannot read: {exc}") from None
     trial = read_c3d(args.trial) if args.trial else None
     findings = mt.lint(text, trial=trial, source=args.script)
+    if trial is not None and not any(f.severity == "error" for f in findings):
+        findings += _run_findings(mt.parse_script(text, source=args.script), trial)
     for f in findings:
         print(f"{args.script}:{f.line}:{f.column}: {f.severity}: {f.message}")
     failing = findings if args.strict else [f for f in findings if f.severity == "error"]
     return FINDINGS if failing else OK
+
+
+def _run_findings(script, trial) -> list:
+    """What running the script on the trial shows: implausible parameters, undefined outputs."""
+    import mocaptutor as mt
+    from .script.commands import Lint
+    from .undefined import WARN_FRACTION, undefined_outputs
+
+    try:
+        result = mt.run(script, trial)
+    except ScriptError as exc:
+        return [Lint(exc.line, exc.column, exc.message, "error", script.source)]
+    out = [Lint(0, 0, w, "warning", script.source) for w in result.setup.warnings]
+    for u in undefined_outputs(result):
+        if u.everywhere:
+            out.append(Lint(u.line, 1, str(u), "error", script.source))
+        elif u.fraction > WARN_FRACTION:
+            out.append(Lint(u.line, 1, str(u), "warning", script.source))
+    return out
 
 
 # --------------------------------------------------------------------------- info

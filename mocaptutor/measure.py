@@ -23,6 +23,9 @@ from .errors import DataError
 from .runner import run
 from .trial import unit_scale
 
+#: Foot offsets further than this (radians) from the stored ones are "a different measurement".
+OFFSET_AGREEMENT = 1e-3
+
 #: Plug-in Gait's foot offset parameters, in the order L/R plantar flexion, L/R rotation.
 FOOT_OFFSETS = ("LStaticPlantFlex", "RStaticPlantFlex", "LStaticRotOff", "RStaticRotOff")
 
@@ -133,3 +136,121 @@ def static_foot_offsets(script, trial, params=None) -> dict:
         out[side + "StaticPlantFlex"] = -_mean(np.arctan2(z[:, 0], z[:, 2]), "the foot plantar flexion")
         out[side + "StaticRotOff"] = sense * _mean(np.arcsin(np.clip(z[:, 1], -1, 1)), "the foot rotation")
     return {k: out[k] for k in FOOT_OFFSETS}
+
+
+# --------------------------------------------------------------------------- the static step of a run
+
+class StaticStep:
+    """What a script needs measured on a static trial before a motion trial runs.
+
+    Attributes
+    ----------
+    outputs : tuple of str
+        The parameters it measures.
+    chosen : dict
+        Settings it chose on the way (e.g. ``FlatFoot``), with ``why[name]`` saying why.
+    """
+
+    def __init__(self, outputs, func):
+        self.outputs = tuple(outputs)
+        self._func = func
+        self.chosen, self.why = {}, {}
+
+    def measure(self, script, static, motion, params, setup, param_units="rad") -> dict:
+        """Measure on ``static``; notes and warnings go to ``setup`` (a parameters.Setup)."""
+        return self._func(self, script, static, motion, dict(params), setup, param_units)
+
+
+def static_step(script):
+    """The static step the script needs, or None.
+
+    - Plug-in Gait (``data/scripts/pig_lowerbody.mcs``: the four foot offsets, the static
+      foot ``LSFOOT``/``RSFOOT``): :func:`static_foot_offsets`.
+    - The chapter's method on Plug-in Gait markers (``chapter_on_pig_markers.mcs``):
+      :func:`measure_pig_static`.
+    """
+    if set(FOOT_OFFSETS) <= set(script.param_defs) and {"LSFOOT", "RSFOOT"} <= set(script.defined()):
+        return StaticStep(FOOT_OFFSETS, _pig_foot_step)
+    chapter = {"IAD", "lkneeoff", "rkneeoff", "lankleoff", "rankleoff"} | set(PIG_BONES)
+    if chapter <= set(script.param_defs):
+        return StaticStep(sorted(chapter), _chapter_step)
+    return None
+
+
+def _chapter_step(step, script, static, motion, params, setup, param_units):
+    return measure_pig_static(script, static, marker_diameter=params.get("MarkerDiameter"))
+
+
+def _stored_offsets(script, trial, param_units):
+    """The foot offsets a trial stores (radians), or None when it stores none (or only zeros)."""
+    from .parameters import subject_values
+
+    subj, _ = subject_values(script, trial.subject)
+    if not all(k in subj for k in FOOT_OFFSETS) or not any(subj[k] for k in FOOT_OFFSETS):
+        return None, False
+    vals = {k: subj[k] for k in FOOT_OFFSETS}
+    degrees = param_units == "deg" or any(abs(v) > np.pi for v in vals.values())
+    if degrees:
+        vals = {k: float(np.radians(v)) for k, v in vals.items()}
+    return vals, degrees and param_units != "deg"
+
+
+def _gap(a, b) -> float:
+    return max(abs(a[k] - b[k]) for k in FOOT_OFFSETS)
+
+
+def _fmt(vals) -> str:
+    return ", ".join(f"{k}={vals[k]:.4f}" for k in FOOT_OFFSETS)
+
+
+def _pig_foot_step(step, script, static, motion, params, setup, param_units):
+    name = static.source or "the static trial"
+    mname = motion.source or "the motion trial"
+    given = params.get("FlatFoot")
+    default = script.params.get("FlatFoot", 1.0)
+    settings = [float(given)] if given is not None else [float(default), 1.0 - float(default)]
+    measured = {}
+
+    def measure(ff):
+        if ff not in measured:
+            measured[ff] = static_foot_offsets(script, static, params=dict(params, FlatFoot=ff))
+        return measured[ff]
+
+    use = settings[0]
+    stored, in_degrees = _stored_offsets(script, static, param_units)
+    if in_degrees:
+        setup.warnings.append(f"the foot offsets stored in {name} are beyond ±π radians, so degrees "
+                              f"({_fmt({k: float(np.degrees(v)) for k, v in stored.items()})}): they are "
+                              "compared as degrees; --param-units deg says so")
+    if stored is not None and "FlatFoot" in script.param_defs:
+        agree = [ff for ff in (0.0, 1.0) if _gap(measure(ff), stored) < OFFSET_AGREEMENT]
+        if given is None:
+            if agree:
+                use = agree[0]
+                step.chosen["FlatFoot"] = use
+                step.why["FlatFoot"] = f"reproduces the foot offsets stored in {name}"
+            else:
+                setup.warnings.append(
+                    f"no FlatFoot setting reproduces the foot offsets stored in {name} ({_fmt(stored)}; "
+                    f"re-measured with FlatFoot={use:g}: {_fmt(measure(use))}); the re-measure is used: "
+                    "check the subject values (leg lengths, widths, marker diameter) given for the static trial")
+        elif agree and use not in agree:
+            setup.warnings.append(
+                f"FlatFoot = {use:g} (--param) re-measures the foot offsets of {name} as {_fmt(measure(use))}, "
+                f"but {name} stores {_fmt(stored)}, which FlatFoot={agree[0]:g} reproduces: rerun with "
+                f"--param FlatFoot={agree[0]:g} if Nexus processed it that way")
+    result = measure(use)
+    moved, _ = _stored_offsets(script, motion, param_units)
+    if moved is not None and _gap(result, moved) >= OFFSET_AGREEMENT:
+        other = 1.0 - use
+        if "FlatFoot" in script.param_defs and _gap(measure(other), moved) < OFFSET_AGREEMENT:
+            setup.warnings.append(
+                f"the foot offsets stored in {mname} ({_fmt(moved)}) differ from the re-measure on {name} "
+                f"with FlatFoot={use:g} by up to {_gap(result, moved):.4f} rad; FlatFoot={other:g} reproduces "
+                f"them: rerun with --param FlatFoot={other:g} if the motion was processed that way")
+        else:
+            setup.notes.append(
+                f"the foot offsets stored in {mname} ({_fmt(moved)}) are not those re-measured on {name} "
+                f"({_fmt(result)}; no FlatFoot setting reproduces them, so they are an older copy): the "
+                "re-measure is used")
+    return result

@@ -29,6 +29,7 @@ from .result import Result, SingularReport, Step, _Marker, _value, _versions
 from .script.commands import Chord, Copy, Move, Orient, Position, Rotate, Script
 from .script.parser import parse_script
 from .limits import check_memory, run_estimate
+from .parameters import prepare
 from .singular import DEFAULT_TOL, check_tol, orient_basis, singular_error
 from .trial import Trial
 
@@ -97,7 +98,7 @@ def _script_tol(script, c, value):
 
 def run(script, trial: Trial, params: dict | None = None, engine: str = "vector", stop: int | None = None,
         passes=None, singular: str | None = None, tol: float | None = None, trace: bool = True,
-        previous: "Result | None" = None) -> "Result":
+        previous: "Result | None" = None, static: Trial | None = None, param_units: str = "rad") -> "Result":
     """Run a script over a trial.
 
     Parameters
@@ -120,6 +121,14 @@ def run(script, trial: Trial, params: dict | None = None, engine: str = "vector"
         Keep every command's output (needed for ``after=`` and for ``previous=``).
     previous : Result, optional
         An earlier run of the same script on the same trial: unchanged commands are reused.
+    static : Trial, optional
+        A static trial: the parameters the script's static step needs (the Plug-in Gait foot
+        offsets...) are measured on it first (:func:`mocaptutor.parameters.prepare`).
+    param_units : {"rad", "deg"}
+        Unit of the angle parameters stored in the trials' PROCESSING groups.
+
+    The result's ``setup`` says where each parameter value came from (``setup.table``) and
+    holds the warnings about implausible values (``setup.warnings``).
 
     Returns
     -------
@@ -131,7 +140,8 @@ def run(script, trial: Trial, params: dict | None = None, engine: str = "vector"
         raise ValueError(f"engine must be 'vector' or 'frame', not {engine!r}")
     if singular is not None and singular not in ("flag", "hold", "error"):
         raise ValueError(f"singular must be flag, hold or error, not {singular!r}")
-    values = script.resolve_params(params, trial.subject)
+    setup = prepare(script, trial, params, static=static, param_units=param_units)
+    values = setup.values
     if script.units is not None:
         trial = trial.to_units(script.units)
     cmds = [(i, c) for i, c in _select(script, stop, passes) if c.applies(trial.markers)]
@@ -164,6 +174,7 @@ def run(script, trial: Trial, params: dict | None = None, engine: str = "vector"
     result = Result(script, trial, values, steps if trace else None, state, reports, engine, trial_in=trial_in,
                     previous=reuse)
     result.recomputed = computed
+    result.setup = setup
     return result
 
 
