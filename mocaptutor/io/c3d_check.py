@@ -169,6 +169,8 @@ def check_c3d(path) -> C3DLayout:
     else:
         n_frames = last - first + 1 if last >= first else 0
 
+    if n_frames == 0:
+        raise DataError(f"{path}: the file holds 0 frames (header frames {first}-{last}), no trial to read")
     used = _scalar(params, ("POINT", "USED"), "u", endian)
     if used is not None and used != n_points:
         raise _bad(path, f"header says {n_points} points per frame, POINT:USED says {used}")
