@@ -517,3 +517,126 @@ def test_vicon_files_say_the_lab_is_z_up():
     root = Path(__file__).resolve().parents[1] / "data" / "real"
     t = read_c3d(root / "btk_pig_lowerbody" / "PiG_Motion3_FF.c3d")
     assert t.up == "z" and t.markers["LASI"].flags.f_contiguous
+
+
+# ------------------------------------------------------- corrupt parameter types, dimensions, event times
+
+
+def param_offsets(src: bytes) -> dict:
+    """``(GROUP, NAME) -> (offset of the record's type byte, type, dims, offset of its data)``."""
+    pstart = (src[0] - 1) * 512
+    pb = src[pstart: pstart + src[pstart + 2] * 512]
+    groups, where = {}, {}
+    pos = 4
+    while pos < len(pb):
+        nch, gid = struct.unpack("bb", pb[pos: pos + 2])
+        if nch == 0:
+            break
+        name = pb[pos + 2: pos + 2 + abs(nch)].decode("latin-1")
+        op = pos + 2 + abs(nch)
+        off = struct.unpack("<h", pb[op: op + 2])[0]
+        if gid < 0:
+            groups[-gid] = name
+        else:
+            typ = struct.unpack("b", pb[op + 2: op + 3])[0]
+            nd = pb[op + 3]
+            where[(gid, name)] = (pstart + op + 2, typ, list(pb[op + 4: op + 4 + nd]), pstart + op + 4 + nd)
+        if off == 0:
+            break
+        pos = op + off
+    return {(groups.get(g, "?"), n): v for (g, n), v in where.items()}
+
+
+def corrupt_parameters(src: bytes, n: int, seed: int):
+    """``n`` variants with one parameter's type or dimension count changed (a single byte each),
+    the edits that once crashed ezc3d among them (text with 0 dimensions, a count stored as text)."""
+    rng = np.random.default_rng(seed)
+    recs = sorted(param_offsets(src).items())
+    out = []
+    for i in range(n):
+        key, (at, typ, dims, _) = recs[int(rng.integers(len(recs)))]
+        b = bytearray(src)
+        what = ["type", "ndims", "dim"][i % 3]
+        if what == "type":
+            b[at] = int(rng.choice([v for v in (-1, 1, 2, 4) if v != typ])) & 0xFF
+        elif what == "ndims":
+            b[at + 1] = int(rng.choice([v for v in (0, 1, 2, 3, 7) if v != len(dims)]))
+        else:
+            if not dims:
+                b[at + 1] = 1  # a scalar given one dimension
+            else:
+                b[at + 2 + int(rng.integers(len(dims)))] = int(rng.choice([0, 1, 255]))
+        out.append((f"parameter {what} {key[0]}:{key[1]}", bytes(b)))
+    return out
+
+
+def corrupt_event_times(src: bytes):
+    """Each EVENT:TIMES value replaced by NaN, +inf, -inf, a huge and a negative number."""
+    rec = param_offsets(src).get(("EVENT", "TIMES"))
+    if rec is None:
+        return []
+    _, typ, dims, data = rec
+    out = []
+    n = int(np.prod(dims)) if dims else 1
+    if typ != 4 or n == 0:
+        return []
+    for k, v in enumerate([np.nan, np.inf, -np.inf, 3e38, -5.0, np.nan]):
+        b = bytearray(src)
+        at = data + 4 * ((k * 7) % n)
+        b[at: at + 4] = struct.pack("<f", v)
+        out.append((f"event time {v}", bytes(b)))
+    return out
+
+
+PARAMETER_SOURCES = CORRUPT_SOURCES + [PIG / "PiG_Calibration3_noFF.c3d", PIG / "PiG_Motion3_noFF.c3d"]
+
+_READER = """\
+import sys
+from mocaptutor.cli import trial_info
+from mocaptutor.errors import DataError
+from mocaptutor.io.c3d import read_c3d
+for path in sys.stdin.read().split():
+    try:
+        trial_info(read_c3d(path))
+        print(path, "read", flush=True)
+    except DataError as exc:
+        msg = str(exc)
+        ok = msg.startswith(path) and len(msg.splitlines()) == 1
+        print(path, "data" if ok else "badmessage", flush=True)
+    except Exception as exc:
+        print(path, "exception", type(exc).__name__, str(exc).replace(chr(10), " "), flush=True)
+"""
+
+
+def test_corrupt_parameters_and_event_times_in_a_subprocess(tmp_path):
+    """Parameter types and dimensions, and event times: every file is read or refused with a
+    one-line DataError; ezc3d is run in a child process so that a crash is seen, not fatal."""
+    cases = []
+    for k, path in enumerate(PARAMETER_SOURCES):
+        src = path.read_bytes()
+        cases += [(path.name, kind, b) for kind, b in corrupt_parameters(src, 20, seed=200 + k)]
+        cases += [(path.name, kind, b) for kind, b in corrupt_event_times(src)]
+    files = []
+    for i, (_, _, b) in enumerate(cases):
+        p = tmp_path / f"p{i:03d}.c3d"
+        p.write_bytes(b)
+        files.append(str(p))
+    import subprocess
+    import sys
+
+    r = subprocess.run([sys.executable, "-c", _READER], input="\n".join(files), capture_output=True, text=True,
+                       cwd=ROOT, timeout=600)
+    done = dict(line.split(" ", 1) for line in r.stdout.splitlines())
+    if r.returncode != 0:
+        crashed = files[len(done)] if len(done) < len(files) else "?"
+        i = files.index(crashed) if crashed in files else -1
+        pytest.fail(f"the reader ended with status {r.returncode} on {crashed} "
+                    f"({cases[i][0]}, {cases[i][1]}): {r.stderr[-500:]}")
+    assert len(done) == len(files)
+    bad = {f: v for f, v in done.items() if not v.startswith(("read", "data"))}
+    assert not bad, [(cases[files.index(f)][:2], v) for f, v in bad.items()]
+    kinds = {kind.split()[0] for _, kind, _ in cases}
+    assert kinds == {"parameter", "event"}
+    assert len(cases) + len(all_corrupt()) >= 300
+    events = [done[f] for f, (_, kind, _) in zip(files, cases) if kind.startswith("event")]
+    assert len(events) >= 12 and all(v == "read" for v in events)
