@@ -209,7 +209,7 @@ def _vector_child(n_frames: int, repeats: int) -> dict:
     result = mt.run(script, trial, trace=False)
     _, alloc_peak = tracemalloc.get_traced_memory()
     tracemalloc.stop()
-    kept = _unique_bytes(a for m in result._state.values() for a in (m.p, m.R, m.s))
+    kept = _unique_bytes(a for n in result.names for a in result.marker(n))
     return {"frames": n_frames, "times": times, "trial_bytes": trial_bytes, "alloc_peak": alloc_peak,
             "result_bytes": kept, "virtual_markers": n_virtual}
 
@@ -341,59 +341,54 @@ def _p95(xs):
 
 @contextlib.contextmanager
 def _command_timer(times: dict):
-    """Time every command of the vector runner (wraps ``runner._vector_command``)."""
+    """Time every command of the vector runner (wraps the blocks of ``runner.BLOCKS``)."""
     from mocaptutor import runner
 
-    inner = runner._vector_command
+    inner = dict(runner.BLOCKS)
 
-    def timed(script, trial, c, *args):
-        t0 = time.perf_counter()
-        try:
-            return inner(script, trial, c, *args)
-        finally:
-            times.setdefault(id(c), [c, 0.0])[1] += time.perf_counter() - t0
+    def timed(block):
+        def call(plan, markers):
+            t0 = time.perf_counter()
+            try:
+                return block(plan, markers)
+            finally:
+                times.setdefault(id(plan.command), [plan.command, 0.0])[1] += time.perf_counter() - t0
+        return call
 
-    runner._vector_command = timed
+    runner.BLOCKS.update({k: timed(b) for k, b in inner.items()})
     try:
         yield
     finally:
-        runner._vector_command = inner
+        runner.BLOCKS.update(inner)
 
 
 def _primitive_costs(F: int, repeats: int) -> dict:
     """Seconds of one call of each building block on F frames (as the runner calls them)."""
     from mocaptutor import frames as fr
-    from mocaptutor.singular import orient_basis
 
     rng = np.random.default_rng(0)
 
-    def pts():
-        return np.asfortranarray(rng.normal(size=(F, 3)) * 10.0)
+    def marker(R=None):
+        p = np.asfortranarray(rng.normal(size=(F, 3)) * 10.0)
+        return fr.Marker(p, fr.identity(F) if R is None else R, np.zeros(F, bool))
 
-    p1, p2, p3 = pts(), pts(), pts()
-    e1, e2, _ = orient_basis(p1, p2, p3)
-    R = fr.frame_from_axes(e1, fr.parse_axis("y-"), e2, fr.parse_axis("z+"))
+    m1, m2, m3 = marker(), marker(), marker()
     y_minus, z_plus, x_plus = fr.parse_axis("y-"), fr.parse_axis("z+"), fr.parse_axis("x+")
+    R = fr.orient(m1, m2, y_minus, m3, z_plus)[0].orientation
+    m1, m2 = m1._replace(orientation=R), m2._replace(orientation=R)
     calls = {
-        "position": lambda: fr.position(p2, R, p3, 0.5),
-        "move": lambda: fr.move(p1, R, (1.0, -2.0, 0.5)),
-        "orient": lambda: _orient(orient_basis(p1, p2, p3, tol=0.01), y_minus, z_plus),
-        "rotate": lambda: fr.rotate(R, x_plus, 45.0),
-        "copy": lambda: fr.copy(p2, R),
-        "chord": lambda: fr.chord(p1, p2, p3, 1.5),
+        "position": lambda: fr.position(m2, m3, 0.5),
+        "move": lambda: fr.move(m1, (1.0, -2.0, 0.5)),
+        "orient": lambda: fr.orient(m1, m2, y_minus, m3, z_plus, tol=0.01),
+        "rotate": lambda: fr.rotate(m1, x_plus, 45.0),
+        "copy": lambda: fr.copy(m2),
+        "chord": lambda: fr.chord(m1, m2, m3, 1.5),
     }
     out = {}
     for k, fn in calls.items():
         fn()
         out[k] = min(_timed(fn) for _ in range(repeats))
     return out
-
-
-def _orient(basis, a1, a2):
-    from mocaptutor import frames as fr
-
-    e1, e2, _ = basis
-    return fr.frame_from_axes(e1, a1, e2, a2)
 
 
 def command_costs(n_frames: int, repeats: int = 5, log=print) -> dict:

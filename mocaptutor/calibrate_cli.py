@@ -169,8 +169,8 @@ def _notes_self(sc, args):
                      f"{e.n} values)")
     for j, c in sc.centres.items():
         notes.append(f"  {j}: functional centre in the {c.proximal} frame, sphere "
-                     f"{C._vec(c.sphere)}"
-                     + (f", SCoRE {C._vec(c.score)}" if c.score is not None else ""))
+                     f"{C.vec(c.sphere)}"
+                     + (f", SCoRE {C.vec(c.score)}" if c.score is not None else ""))
     offs = [k for k in sc.values if k not in sc.lengths]
     if offs:
         notes.append(f"  offsets from the {sc.method} centres: "

@@ -1,19 +1,20 @@
 """What a run produces (sections 13.5.2-13.5.5): every virtual marker's frames, the
 singular reports, the trace for stepping through a script, and the joint angles.
+
+The markers are :class:`mocaptutor.frames.Marker` objects, made by the runner
+(:mod:`mocaptutor.runner`); the angles are computed here, on demand, by
+:mod:`mocaptutor.angles`.
 """
 from __future__ import annotations
 
 import difflib
-import itertools
 from dataclasses import dataclass
 
 import numpy as np
 
-from . import frames as fr
 from .angles import joint_angles, unwrap_degrees
-from .errors import ScriptError
-from .script.expr import ExprError
-from .singular import describe_frames
+from .frames import Marker
+from .singular import SingularReport
 
 __all__ = ["Result", "Step", "SingularReport"]
 
@@ -27,10 +28,8 @@ class Step:
     index : int
         Position of the command in the script (0-based).
     command : Command
-    position : array, shape (F, 3)
-    orientation : array, shape (F, 3, 3)
-    singular : bool array, shape (F,)
-        Singular here or in anything it was built from.
+    marker : Marker
+        The target marker as the command left it.
     new_singular : bool array, shape (F,)
         Frames this command itself found singular (orient and chord only).
     key : tuple
@@ -41,9 +40,7 @@ class Step:
 
     index: int
     command: object
-    position: np.ndarray
-    orientation: np.ndarray
-    singular: np.ndarray
+    marker: Marker
     new_singular: np.ndarray
     key: tuple = ()
     version: int = 0
@@ -51,60 +48,6 @@ class Step:
     @property
     def name(self) -> str:
         return self.command.target
-
-
-@dataclass
-class SingularReport:
-    """Frames in which one command was singular.
-
-    Attributes
-    ----------
-    line : int
-        Script line of the command.
-    text : str
-        The command as written.
-    marker : str
-    frames : array of int
-        0-based frame indices.
-    policy : str
-    resolved : int
-        How many of those frames the policy filled in (hold, fallback).
-    first_frame : int
-        Number of the trial's first frame, to print frame numbers as the file does.
-    """
-
-    line: int
-    text: str
-    marker: str
-    frames: np.ndarray
-    policy: str
-    resolved: int = 0
-    first_frame: int = 0
-
-    def __str__(self) -> str:
-        n = len(self.frames)
-        what = f", {self.resolved} filled by {self.policy}" if self.policy in ("hold", "fallback") else ""
-        return (f"line {self.line}: {self.text!r} is singular in {n} frame{'s' if n != 1 else ''} "
-                f"({describe_frames(self.frames, self.first_frame)}){what}")
-
-
-_versions = itertools.count(1)
-
-
-class _Marker:
-    """A marker in the runner's state: position, orientation, singular flags, and who wrote it."""
-
-    __slots__ = ("p", "R", "s", "version")
-
-    def __init__(self, p, R, s, version):
-        self.p, self.R, self.s, self.version = p, R, s, version
-
-
-def _value(expr, values, cmd, script):
-    try:
-        return expr.evaluate(values)
-    except ExprError as e:
-        raise ScriptError(e.message, cmd.line, cmd.column, script.source) from None
 
 
 class Result:
@@ -125,13 +68,15 @@ class Result:
         others were re-used unchanged (all of them, without it).
     """
 
-    def __init__(self, script, trial, params, trace, state, reports, engine, trial_in=None, previous=None):
+    def __init__(self, script, trial, params, trace, markers, reports, engine, input_trial=None,
+                 previous=None):
         self.script = script
         self.trial = trial
-        self._trial_in = trial_in
+        #: the trial as it was given to the run (before any conversion to the script's units)
+        self.input_trial = input_trial
         self.params = params
         self.trace = trace
-        self._state = state
+        self._markers = markers
         self.reports = reports
         self.engine = engine
         # angles computed, by (name, sequence, relative): (angles, gimbal, the arrays and numbers they
@@ -155,43 +100,39 @@ class Result:
     @property
     def names(self) -> list:
         """Virtual markers made by the run, in order of creation."""
-        return list(self._state)
+        return list(self._markers)
 
     @property
     def joints(self) -> list:
         """The script's skeleton (joint lines) restricted to markers the run made."""
-        return [j for j in self.script.joints if j.name in self._state]
+        return [j for j in self.script.joints if j.name in self._markers]
 
-    def _marker(self, name, after=None):
-        if after is None:
-            m = self._state.get(name)
-            if m is not None:
-                return m.p, m.R, m.s
-        else:
-            st = self.state(after)
-            if name in st:
-                return st[name]
+    def marker(self, name: str, after=None) -> Marker:
+        """A marker (virtual, or captured in the trial) as the run left it, or after part of the run.
+
+        ``after``: a command count or a pass name (see :meth:`state`). A captured
+        marker has the identity orientation and no singular frame.
+        """
+        m = (self._markers if after is None else self.state(after)).get(name)
+        if m is not None:
+            return m
         if name in self.trial.markers:
-            F = self.n_frames
-            p = self.trial.markers[name].view()
-            s = np.zeros(F, bool)
-            p.flags.writeable = s.flags.writeable = False  # the captured data: never changed through a result
-            return p, fr.identity(F), s
+            return Marker.captured(self.trial.markers[name])  # read-only: never changed through a result
         close = difflib.get_close_matches(name, self.names + self.trial.labels, n=3)
         hint = f"; did you mean {' or '.join(close)}?" if close else ""
         raise KeyError(f"no marker {name!r} in this result{hint}")
 
     def position(self, name: str, after=None) -> np.ndarray:
         """Positions of a marker, shape (F, 3). ``after``: a command count or pass name (see :meth:`state`)."""
-        return self._marker(name, after)[0]
+        return self.marker(name, after).position
 
     def orientation(self, name: str, after=None) -> np.ndarray:
         """Orientations, shape (F, 3, 3), columns = the x, y, z axes in lab coordinates."""
-        return self._marker(name, after)[1]
+        return self.marker(name, after).orientation
 
     def singular(self, name: str, after=None) -> np.ndarray:
         """Frames where the marker, or anything it was built from, was singular, shape (F,) bool."""
-        return self._marker(name, after)[2]
+        return self.marker(name, after).singular
 
     def state(self, after) -> dict:
         """Every virtual marker as it was after some of the run.
@@ -204,7 +145,7 @@ class Result:
 
         Returns
         -------
-        dict of name to (position, orientation, singular)
+        dict of name to Marker
         """
         if self.trace is None:
             raise ValueError("this result kept no trace; run with trace=True")
@@ -218,7 +159,7 @@ class Result:
         out = {}
         for s in self.trace:
             if s.index < k:
-                out[s.name] = (s.position, s.orientation, s.singular)
+                out[s.name] = s.marker
         return out
 
     def step(self, k: int) -> Step:
@@ -272,7 +213,7 @@ class Result:
         if out is not None:
             Rd = self.orientation(out.distal)
             Rp = self.orientation(out.proximal) if (out.proximal and relative) else None
-            offs = tuple(_value(e, self.params, out, self.script) for e in out.offset) if out.offset else (0, 0, 0)
+            offs = tuple(self.script.value(e, self.params, out) for e in out.offset) if out.offset else (0, 0, 0)
             seq = sequence or out.sequence
         else:
             j = self.script.joint(name)
@@ -298,19 +239,19 @@ class Result:
         """Every joint with a parent and every named angle output."""
         out = [j.name for j in self.joints if j.parent is not None]
         out += [a.name for a in self.script.angle_outputs
-                if a.distal in self._state and (a.proximal is None or a.proximal in self._state)]
+                if a.distal in self._markers and (a.proximal is None or a.proximal in self._markers)]
         return out
 
     def bone_lengths(self) -> dict:
         """Distance from each joint to its parent in every frame: dict name -> (F,)."""
         out = {}
         for j in self.joints:
-            if j.parent is not None and j.parent in self._state:
+            if j.parent is not None and j.parent in self._markers:
                 d = self.position(j.name) - self.position(j.parent)
                 out[j.name] = np.sqrt(np.einsum("fi,fi->f", d, d))
         return out
 
     def __repr__(self) -> str:
         ns = sum(len(r.frames) for r in self.reports)
-        return (f"Result({len(self._state)} virtual markers, {self.n_frames} frames, engine={self.engine!r}, "
+        return (f"Result({len(self._markers)} virtual markers, {self.n_frames} frames, engine={self.engine!r}, "
                 f"{len(self.reports)} singular reports covering {ns} frames)")

@@ -15,31 +15,70 @@ it keeps a *trace* (the marker each command wrote), so a notebook can show the
 state after any line. With ``previous=`` a run reuses every command of an
 earlier run whose inputs and numbers did not change: moving one parameter
 slider re-runs only the commands downstream of it.
+
+The vector engine does no arithmetic of its own: :data:`BLOCKS` maps each
+command type to its building block in :mod:`mocaptutor.frames`, and a
+:class:`Plan` carries what one command needs (its numbers, policy and
+tolerance). The engine's state, the markers made so far, lives here.
 """
 from __future__ import annotations
 
 import difflib
+import itertools
+from dataclasses import dataclass
 
 import numpy as np
 
 from . import frames as fr
 from .errors import ScriptError
 from .frame_runner import run_frames
-from .result import Result, SingularReport, Step, _Marker, _value, _versions
+from .result import Result, SingularReport, Step
 from .script.commands import Chord, Copy, Move, Orient, Position, Rotate, Script
-from .script.parser import parse_script
-from .singular import DEFAULT_TOL, orient_basis, singular_error
+from .script.parser import as_script
+from .singular import DEFAULT_TOL, report
 from .trial import Trial
 
-__all__ = ["run", "Result", "Step", "SingularReport"]
+__all__ = ["run", "Plan", "BLOCKS", "Result", "Step", "SingularReport"]
 
 
-def _as_script(script) -> Script:
-    if isinstance(script, Script):
-        return script
-    if isinstance(script, str):
-        return parse_script(script)
-    raise TypeError("script must be a Script or its text")
+@dataclass(frozen=True)
+class Plan:
+    """One command, ready to run.
+
+    Attributes
+    ----------
+    index : int
+        The command's place in the script (0-based).
+    command : Command
+    nums : tuple of float
+        Its number arguments, evaluated with the run's parameters.
+    policy : str or None
+        The singular policy (orient; a chord has ``flag`` or ``error``).
+    tol : float or None
+        The singular tolerance (orient).
+    """
+
+    index: int
+    command: object
+    nums: tuple
+    policy: str | None = None
+    tol: float | None = None
+
+
+#: command type -> its building block in :mod:`mocaptutor.frames`, called with the plan and the
+#: markers the command reads (in ``command.reads()`` order); each gives (new marker, the frames the
+#: block itself found singular, or None).
+BLOCKS = {
+    Position: lambda pl, m: (fr.position(m[0], m[1], pl.nums[0]), None),
+    Move: lambda pl, m: (fr.move(m[0], pl.nums), None),
+    Orient: lambda pl, m: fr.orient(m[0], m[1], pl.command.a1, m[2], pl.command.a2, policy=pl.policy,
+                                    tol=pl.tol, fallback=m[3] if len(m) > 3 else None),
+    Rotate: lambda pl, m: (fr.rotate(m[0], pl.command.axis, pl.nums[0]), None),
+    Copy: lambda pl, m: (fr.copy(m[0]), None),
+    Chord: lambda pl, m: fr.chord(m[0], m[1], m[2], pl.nums[0]),
+}
+
+_versions = itertools.count(1)
 
 
 def _select(script: Script, stop, passes):
@@ -117,7 +156,7 @@ def run(script, trial: Trial, params: dict | None = None, engine: str = "vector"
     -------
     Result
     """
-    script = _as_script(script)
+    script = as_script(script)
     trial_in = trial
     if engine not in ("vector", "frame"):
         raise ValueError(f"engine must be 'vector' or 'frame', not {engine!r}")
@@ -132,26 +171,24 @@ def run(script, trial: Trial, params: dict | None = None, engine: str = "vector"
     default_tol = tol if tol is not None else (script.tol if script.tol is not None else DEFAULT_TOL)
     plan = []
     for i, c in cmds:
-        nums = tuple(_value(e, values, c, script) for e in c.exprs())
+        nums = tuple(script.value(e, values, c) for e in c.exprs())
         if isinstance(c, Orient):
-            policy = c.policy or default_policy
-            t = nums[0] if c.tol is not None else default_tol
-            plan.append((i, c, nums, policy, t))
+            plan.append(Plan(i, c, nums, c.policy or default_policy, nums[0] if c.tol is not None else default_tol))
         elif isinstance(c, Chord):  # undefined frames are flagged, or stop the run under "error"
-            plan.append((i, c, nums, "error" if default_policy == "error" else "flag", None))
+            plan.append(Plan(i, c, nums, "error" if default_policy == "error" else "flag"))
         else:
-            plan.append((i, c, nums, None, None))
+            plan.append(Plan(i, c, nums))
     reuse = None
     if engine == "vector":
         reuse = previous if (previous is not None and previous.trace is not None
-                             and previous.script is script and previous._trial_in is trial_in) else None
-        steps, state, reports, computed = _run_vector(script, trial, plan, keep=trace or reuse is not None,
-                                                      previous=reuse)
+                             and previous.script is script and previous.input_trial is trial_in) else None
+        steps, markers, reports, computed = _run_vector(script, trial, plan, keep=trace or reuse is not None,
+                                                        previous=reuse)
     else:
-        steps, state, reports = run_frames(script, trial, plan)
-        computed = [i for i, *_ in plan]
-    result = Result(script, trial, values, steps if trace else None, state, reports, engine, trial_in=trial_in,
-                    previous=reuse)
+        steps, markers, reports = run_frames(script, trial, plan)
+        computed = [pl.index for pl in plan]
+    result = Result(script, trial, values, steps if trace else None, markers, reports, engine,
+                    input_trial=trial_in, previous=reuse)
     result.recomputed = computed
     return result
 
@@ -159,112 +196,48 @@ def run(script, trial: Trial, params: dict | None = None, engine: str = "vector"
 # --- the vectorised engine --------------------------------------------------------------------
 
 
-def _frozen(*arrays):
+def _frozen(marker, new_singular):
     """Make outputs read-only: results share arrays (and captured markers), so none may be changed."""
-    for a in arrays:
-        if a is not None and a.flags.writeable:
+    for a in (*marker, new_singular):
+        if a.flags.writeable:
             a.flags.writeable = False
 
 
-def _real(trial, name, F):
-    p = trial.markers[name].view()  # column-major already (see Trial); a read-only view of it
-    p.flags.writeable = False
-    return _Marker(p, fr.identity(F), np.zeros(F, bool), name)
-
-
 def _run_vector(script, trial, plan, keep=True, previous=None):
+    """Run every planned command over all frames; returns (steps, markers, reports, computed)."""
     computed = []  # script indices of the commands this run computed (the others were re-used)
-    F = trial.n_frames
-    state = {}
-    steps = []
-    reports = []
+    markers = {}  # the run's state: name -> Marker, as the commands so far left it
+    versions = {}  # name -> what identifies that marker's arrays (a captured marker: its name)
+    steps, reports = [], []
     prev_steps = {s.index: s for s in previous.trace} if previous is not None else {}
-
-    real = {}
+    none = np.zeros(trial.n_frames, bool)  # no frame of a command's own is singular
+    none.flags.writeable = False
 
     def get(name):
-        m = state.get(name)
-        if m is None:
-            m = real.get(name)
-            if m is None:
-                m = real[name] = _real(trial, name, F)
-        return m
+        if name not in markers:
+            markers[name] = fr.Marker.captured(trial.markers[name])  # column-major already (see Trial)
+            versions[name] = name
+        return markers[name]
 
-    for i, c, nums, policy, tol in plan:
+    captured = set(trial.markers)
+    for pl in plan:
+        c = pl.command
         ins = [get(n) for n in c.reads()]
-        key = (nums, policy, tol, tuple(m.version for m in ins))
-        old = prev_steps.get(i)
+        key = (pl.nums, pl.policy, pl.tol, tuple(versions[n] for n in c.reads()))
+        old = prev_steps.get(pl.index)
         if old is not None and old.key == key:
-            p, R, s, new_s, version = old.position, old.orientation, old.singular, old.new_singular, old.version
+            m, new, version = old.marker, old.new_singular, old.version
             reports.extend(r for r in previous.reports if r.line == c.line and r.marker == c.target)
         else:
-            p, R, s, new_s, rep = _vector_command(script, trial, c, nums, policy, tol, ins)
-            version = next(_versions)
-            computed.append(i)
+            m, new = BLOCKS[type(c)](pl, ins)
+            new = none if new is None else new
+            rep = report(script, trial, c, pl.policy, new, m.orientation)
             if rep is not None:
                 reports.append(rep)
-        _frozen(p, R, s, new_s)
-        state[c.target] = _Marker(p, R, s, version)
+            version = next(_versions)
+            computed.append(pl.index)
+        _frozen(m, new)
+        markers[c.target], versions[c.target] = m, version
         if keep:
-            steps.append(Step(i, c, p, R, s, new_s, key, version))
-    return steps, state, reports, computed
-
-
-def _vector_command(script, trial, c, nums, policy, tol, ins):
-    F = trial.n_frames
-    none = np.zeros(F, bool)  # no frame of this command's own is singular
-    if isinstance(c, Position):
-        m2, m3 = ins
-        p, R = fr.position(m2.p, m2.R, m3.p, nums[0])
-        s = m2.s | m3.s if nums[0] != 0.0 else m2.s
-        return p, R, s, none, None
-    if isinstance(c, Move):
-        (m,) = ins
-        return fr.move(m.p, m.R, nums), m.R, m.s, none, None
-    if isinstance(c, Rotate):
-        (m,) = ins
-        return m.p, fr.rotate(m.R, c.axis, nums[0]), m.s, none, None
-    if isinstance(c, Copy):
-        (m,) = ins
-        return m.p, m.R, m.s, none, None
-    if isinstance(c, Chord):
-        j, t, sm = ins
-        p, bad = fr.chord(j.p, t.p, sm.p, nums[0])
-        rep = None
-        if bad.any():
-            if policy == "error":
-                raise singular_error(script, trial, c, bad)
-            rep = SingularReport(c.line, c.text, c.target, np.flatnonzero(bad), "flag", 0, trial.first_frame)
-        return p, j.R, j.s | t.s | sm.s | bad, bad, rep
-    if isinstance(c, Orient):
-        m1, m2, m3 = ins[:3]
-        R = np.empty((F, 3, 3), order="F")
-        e1, e2 = R[:, :, c.a1.index], R[:, :, c.a2.index]  # built in place, in R's columns
-        e1, e2, sing = orient_basis(m1.p, m2.p, m3.p, tol=tol, hold=policy, out=(e1, e2))
-        used_fb = None
-        if sing.any():
-            if policy == "error":
-                raise singular_error(script, trial, c, sing)
-            if policy == "fallback":
-                fb = ins[3]
-                idx = np.flatnonzero(sing)
-                f1, f2, fs = orient_basis(m1.p[idx], m2.p[idx], fb.p[idx], tol=tol)
-                ok = ~fs
-                e1[idx[ok]] = f1[ok]
-                e2[idx[ok]] = f2[ok]
-                used_fb = np.zeros(F, bool)
-                used_fb[idx[ok]] = True
-        fr.complete_frame(R, c.a1, c.a2)
-        s = m1.s | m2.s | m3.s | sing
-        if used_fb is not None:
-            s = s | (used_fb & ins[3].s)
-        rep = None
-        if sing.any():
-            resolved = int((sing & np.isfinite(R).all(axis=(1, 2))).sum()) if policy in ("hold", "fallback") else 0
-            rep = SingularReport(c.line, c.text, c.target, np.flatnonzero(sing), policy, resolved,
-                                 trial.first_frame)
-        return m1.p, R, s, sing, rep
-    raise TypeError(f"unknown command {c!r}")  # pragma: no cover
-
-
-# --- results ---------------------------------------------------------------------------------------
+            steps.append(Step(pl.index, c, m, new, key, version))
+    return steps, {n: m for n, m in markers.items() if n not in captured}, reports, computed

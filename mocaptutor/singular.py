@@ -21,25 +21,25 @@ distance is zero). What then happens is a *policy*:
     suggests using more points).
 ``error``
     stop with a message naming the script line and the first singular frame.
+
+The frames themselves are built, and the policies applied, by
+:func:`mocaptutor.frames.orient`; this module measures, names and reports.
 """
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
+
+from .errors import SingularError
+
+__all__ = ["POLICIES", "DEFAULT_TOL", "singular_measure", "SingularReport", "report", "singular_error",
+           "describe_frames", "runs"]
 
 POLICIES = ("flag", "hold", "fallback", "error")
 
 #: Default threshold on the sine of the angle at the orient's origin (about 0.06 degrees).
 DEFAULT_TOL = 1e-3
-
-
-def _dot(a, b):
-    """Row-wise dot product of (F, 3) arrays, written out (fast on column-major arrays)."""
-    r = a[:, 0] * b[:, 0]
-    t = a[:, 1] * b[:, 1]
-    r += t
-    np.multiply(a[:, 2], b[:, 2], out=t)
-    r += t
-    return r
 
 
 def singular_measure(p1: np.ndarray, p2: np.ndarray, p3: np.ndarray) -> np.ndarray:
@@ -65,104 +65,6 @@ def singular_measure(p1: np.ndarray, p2: np.ndarray, p3: np.ndarray) -> np.ndarr
     return s
 
 
-def orient_basis(p1, p2, p3, tol: float = DEFAULT_TOL, hold=None, out=None):
-    """The two unit directions of an ``orient``, frame by frame, and its singular frames.
-
-    e1 = unit(p2 - p1); e2 = unit part of (p3 - p1) orthogonal to e1.
-
-    Parameters
-    ----------
-    p1, p2, p3 : array, shape (F, 3)
-    tol : float
-        Sine threshold below which a frame is singular.
-    hold : None or "hold"
-        With ``"hold"``, a singular frame in which e1 is defined takes the last
-        good frame's e2, made orthogonal to its own e1. Frames where p2
-        coincides with p1 (no e1 at all) keep the whole last good frame. Frames
-        before the first good frame stay NaN.
-    out : (array, array), optional
-        Two (F, 3) arrays to write e1 and e2 into (e.g. two columns of the
-        orientation being built), so that no extra copy is made.
-
-    Returns
-    -------
-    e1, e2 : array, shape (F, 3)
-        NaN in singular frames that were not resolved.
-    singular : array of bool, shape (F,)
-        Every frame that was singular (resolved or not).
-    """
-    # Gram-Schmidt, one coordinate at a time and in place: the arrays are large, and every
-    # temporary costs memory traffic.
-    if out is None:
-        e1, e2 = p2 - p1, p3 - p1
-    else:
-        e1, e2 = out
-        np.subtract(p2, p1, out=e1)
-        np.subtract(p3, p1, out=e2)
-    nu2 = _dot(e1, e1)
-    nw2 = _dot(e2, e2)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        scratch = np.sqrt(nu2)
-        e1 /= scratch[:, None]  # e1 = unit(p2 - p1)
-        d = _dot(e2, e1)
-        for c in range(3):  # v = w - (w . e1) e1
-            np.multiply(d, e1[:, c], out=scratch)
-            e2[:, c] -= scratch
-        nv2 = _dot(e2, e2)
-        # the sine of the angle at p1 is |v| / |w|: below tol is singular
-        np.multiply(nw2, tol * tol, out=d)
-        singular = nv2 < d
-        np.sqrt(nv2, out=nv2)
-        e2 /= nv2[:, None]  # e2 = unit(v)
-        # a point on top of p1 (relative to the other one's distance)
-        np.minimum(nu2, nw2, out=d)
-        np.maximum(nu2, nw2, out=scratch)
-        scratch *= 1e-24
-        degenerate = d <= scratch
-    if not degenerate.any() and not singular.any():
-        return e1, e2, singular
-    no_e1 = degenerate & (nu2 <= nw2)
-    singular |= degenerate
-    e1[no_e1] = np.nan
-    e2[singular] = np.nan
-    if hold == "hold":
-        _hold(e1, e2, singular, no_e1, tol)
-    # a frame that stays undetermined is wholly NaN, not half a frame
-    e1[singular & np.isnan(e2).any(axis=1)] = np.nan
-    return e1, e2, singular
-
-
-def last_good_index(good: np.ndarray) -> np.ndarray:
-    """For each frame, the index of the last good frame at or before it; -1 before the first."""
-    n = good.shape[0]
-    idx = np.where(good, np.arange(n), -1)
-    np.maximum.accumulate(idx, out=idx)
-    return idx
-
-
-def _hold(e1, e2, singular, no_e1, tol):
-    """Fill singular frames in place from the last good frame (see :func:`orient_basis`)."""
-    good = ~singular & np.isfinite(e2).all(axis=1)
-    if not good.any():
-        return
-    src = last_good_index(good)
-    bad = np.flatnonzero(singular & (src >= 0))
-    # no first axis: keep the whole last good frame
-    gone = no_e1[bad]
-    if gone.any():
-        b = bad[gone]
-        e1[b] = e1[src[b]]
-        e2[b] = e2[src[b]]
-    b = bad[~gone]
-    if b.size:
-        d = e2[src[b]]
-        v = d - np.einsum("fi,fi->f", d, e1[b])[:, None] * e1[b]
-        nv = np.sqrt(np.einsum("fi,fi->f", v, v))
-        ok = nv >= tol
-        with np.errstate(invalid="ignore", divide="ignore"):
-            e2[b] = np.where(ok[:, None], v / nv[:, None], np.nan)
-
-
 def runs(mask: np.ndarray):
     """Runs of True in a boolean series, as a list of (start, stop) index pairs (stop exclusive)."""
     m = np.concatenate(([False], np.asarray(mask, bool), [False]))
@@ -185,8 +87,6 @@ def describe_frames(frames, first_frame: int = 0, limit: int = 6) -> str:
 
 def singular_error(script, trial, c, mask):
     """The error a run raises under the ``error`` policy: it names the line and the first frame."""
-    from .errors import SingularError
-
     idx = np.flatnonzero(mask)
     first = int(idx[0])
     return SingularError(
@@ -194,3 +94,73 @@ def singular_error(script, trial, c, mask):
         f"{first + trial.first_frame} (the points are on one line or coincide); choose policy=hold or "
         "a fallback marker, or check the markers there",
         c.line, c.column, script.source, frame=first + trial.first_frame)
+
+
+@dataclass
+class SingularReport:
+    """Frames in which one command was singular.
+
+    Attributes
+    ----------
+    line : int
+        Script line of the command.
+    text : str
+        The command as written.
+    marker : str
+    frames : array of int
+        0-based frame indices.
+    policy : str
+    resolved : int
+        How many of those frames the policy filled in (hold, fallback).
+    first_frame : int
+        Number of the trial's first frame, to print frame numbers as the file does.
+    """
+
+    line: int
+    text: str
+    marker: str
+    frames: np.ndarray
+    policy: str
+    resolved: int = 0
+    first_frame: int = 0
+
+    def __str__(self) -> str:
+        n = len(self.frames)
+        what = f", {self.resolved} filled by {self.policy}" if self.policy in ("hold", "fallback") else ""
+        return (f"line {self.line}: {self.text!r} is singular in {n} frame{'s' if n != 1 else ''} "
+                f"({describe_frames(self.frames, self.first_frame)}){what}")
+
+
+def report(script, trial, c, policy, singular, orientation):
+    """What a run says about one command's singular frames (both engines call this).
+
+    Parameters
+    ----------
+    script, trial, c
+        The script, the trial and the command (for the line and frame numbers).
+    policy : str
+        The command's policy (a ``chord`` has ``flag`` or ``error``).
+    singular : bool array, shape (F,)
+        The frames the command itself found singular.
+    orientation : array, shape (F, 3, 3)
+        What the command made: finite where the policy resolved a frame.
+
+    Returns
+    -------
+    SingularReport or None
+        None when no frame is singular.
+
+    Raises
+    ------
+    SingularError
+        Under the ``error`` policy, naming the line and the first singular frame.
+    """
+    if not singular.any():
+        return None
+    if policy == "error":
+        raise singular_error(script, trial, c, singular)
+    resolved = 0
+    if policy in ("hold", "fallback"):
+        resolved = int((singular & np.isfinite(orientation).all(axis=(1, 2))).sum())
+    return SingularReport(c.line, c.text, c.target, np.flatnonzero(singular), policy, resolved,
+                          trial.first_frame)

@@ -17,6 +17,23 @@ def v(*rows):
     return np.array(rows, dtype=float)
 
 
+def M(p, R=None):
+    """A marker at positions p, shape (F, 3), turned by R (the identity if not given)."""
+    p = np.asarray(p, float)
+    return fr.Marker(p, fr.identity(len(p)) if R is None else R, np.zeros(len(p), bool))
+
+
+def orient(p1, p2, a1, p3, a2, **options):
+    """frames.orient on markers at these positions: (orientation, singular frames)."""
+    m, s = fr.orient(M(p1), M(p2), a1, M(p3), a2, **options)
+    return m.orientation, s
+
+
+def rotate(R, axis, degrees):
+    """frames.rotate on a marker turned by R: its new orientation."""
+    return fr.rotate(M(np.zeros((len(R), 3)), R), axis, degrees).orientation
+
+
 def test_parse_axis_any_case():
     assert parse_axis("Y-") == Axis(1, -1)
     assert parse_axis("x+") == Axis(0, 1)
@@ -32,48 +49,48 @@ def test_there_are_24_axis_pairs():
 
 def test_position_midpoint_takes_second_markers_orientation():
     R2 = fr.matrix_from_axis_angle(2, [30.0])
-    p, R = fr.position(v([2, 0, 0]), R2, v([0, 4, 0]), 0.5)
+    p, R, _ = fr.position(M(v([2, 0, 0]), R2), M(v([0, 4, 0])), 0.5)
     np.testing.assert_allclose(p, [[1, 2, 0]])
     assert R is R2
 
 
 def test_position_portion_zero_and_one():
     p2, p3 = v([1, 2, 3]), v([4, 5, 6])
-    np.testing.assert_array_equal(fr.position(p2, fr.identity(1), p3, 0.0)[0], p2)
-    np.testing.assert_allclose(fr.position(p2, fr.identity(1), p3, 1.0)[0], p3)
+    np.testing.assert_array_equal(fr.position(M(p2), M(p3), 0.0)[0], p2)
+    np.testing.assert_allclose(fr.position(M(p2), M(p3), 1.0)[0], p3)
 
 
 def test_move_is_measured_in_the_markers_own_frame():
     R = fr.matrix_from_axis_angle(2, [90.0])  # x -> y, y -> -x
-    p = fr.move(v([1, 1, 1]), R, (6, 0, 0))
+    p = fr.move(M(v([1, 1, 1]), R), (6, 0, 0)).position
     np.testing.assert_allclose(p, [[1, 7, 1]], atol=1e-12)
-    p = fr.move(v([0, 0, 0]), R, (0, -15, 0))
+    p = fr.move(M(v([0, 0, 0]), R), (0, -15, 0)).position
     np.testing.assert_allclose(p, [[15, 0, 0]], atol=1e-12)
 
 
 def test_rotate_root_x_plus_45_turns_z_down_to_back():
     # orient root RHIP x+ LBAK z+ with LBAK up and back: z = (0, 1, 1)/sqrt 2
-    R, s = fr.orient(v([0, 0, 0]), v([8, 0, 0]), parse_axis("x+"), v([0, 1, 1]), parse_axis("z+"))
+    R, s = orient(v([0, 0, 0]), v([8, 0, 0]), parse_axis("x+"), v([0, 1, 1]), parse_axis("z+"))
     assert not s.any()
     np.testing.assert_allclose(R[0][:, 2], [0, np.sqrt(0.5), np.sqrt(0.5)])
-    R2 = fr.rotate(R, parse_axis("x+"), 45)
+    R2 = rotate(R, parse_axis("x+"), 45)
     np.testing.assert_allclose(R2[0], np.eye(3), atol=1e-15)
     # x- turns the other way
-    R3 = fr.rotate(R2, parse_axis("x-"), 45)
+    R3 = rotate(R2, parse_axis("x-"), 45)
     np.testing.assert_allclose(R3, R, atol=1e-15)
 
 
 def test_copy_returns_both():
-    p, R = v([1, 2, 3]), fr.identity(1)
-    assert fr.copy(p, R) == (p, R)
+    m = M(v([1, 2, 3]))
+    assert fr.copy(m) == m
 
 
 def test_orient_knee_example_by_hand():
     # knee marker at (8,-12,-9), ankle marker straight below, hip marker up and back
-    R, s = fr.orient(v([8, -12, -9]), v([8, -26, -9]), parse_axis("Y-"), v([8, 0, 0]), parse_axis("Z+"))
+    R, s = orient(v([8, -12, -9]), v([8, -26, -9]), parse_axis("Y-"), v([8, 0, 0]), parse_axis("Z+"))
     np.testing.assert_allclose(R[0], np.eye(3), atol=1e-15)
     # the second pass's Z- flips z and with it x
-    R, s = fr.orient(v([6, -12, -9]), v([6, -26, -9]), parse_axis("Y-"), v([6, 0, 0]), parse_axis("Z-"))
+    R, s = orient(v([6, -12, -9]), v([6, -26, -9]), parse_axis("Y-"), v([6, 0, 0]), parse_axis("Z-"))
     np.testing.assert_allclose(R[0], np.diag([-1.0, 1.0, -1.0]), atol=1e-15)
 
 
@@ -82,7 +99,7 @@ def test_orient_all_24_pairs(a1, a2):
     rng = np.random.default_rng(hash((a1, a2)) % 2**32)
     p1, p2, p3 = (rng.normal(size=(50, 3)) for _ in range(3))
     A1, A2 = parse_axis(a1), parse_axis(a2)
-    R, s = fr.orient(p1, p2, A1, p3, A2)
+    R, s = orient(p1, p2, A1, p3, A2)
     assert not s.any()
     _assert_rotation(R)
     e1 = (p2 - p1) / np.linalg.norm(p2 - p1, axis=1, keepdims=True)
@@ -97,7 +114,7 @@ def test_orient_all_24_pairs(a1, a2):
 
 def test_orient_same_letter_is_an_error():
     with pytest.raises(ValueError):
-        fr.orient(v([0, 0, 0]), v([1, 0, 0]), parse_axis("x+"), v([0, 1, 0]), parse_axis("x-"))
+        orient(v([0, 0, 0]), v([1, 0, 0]), parse_axis("x+"), v([0, 1, 0]), parse_axis("x-"))
 
 
 def _assert_rotation(R):
@@ -113,7 +130,7 @@ finite = st.floats(-100, 100, allow_nan=False)
 @given(arrays(float, (3, 3), elements=finite), st.sampled_from(PAIRS))
 def test_orient_gives_orthonormal_right_handed_frames(pts, pair):
     p1, p2, p3 = pts[None, 0], pts[None, 1], pts[None, 2]
-    R, s = fr.orient(p1, p2, parse_axis(pair[0]), p3, parse_axis(pair[1]))
+    R, s = orient(p1, p2, parse_axis(pair[0]), p3, parse_axis(pair[1]))
     if s[0]:
         assert np.isnan(R).all()
     else:
@@ -123,10 +140,10 @@ def test_orient_gives_orthonormal_right_handed_frames(pts, pair):
 @settings(max_examples=100, deadline=None)
 @given(arrays(float, (4, 3), elements=finite), st.sampled_from(AXES), st.floats(-720, 720))
 def test_rotate_keeps_frames_orthonormal(pts, axis, deg):
-    R, s = fr.orient(pts[None, 0], pts[None, 1], parse_axis("x+"), pts[None, 2], parse_axis("y+"))
+    R, s = orient(pts[None, 0], pts[None, 1], parse_axis("x+"), pts[None, 2], parse_axis("y+"))
     if s[0]:
         return
-    R2 = fr.rotate(R, parse_axis(axis), deg)
+    R2 = rotate(R, parse_axis(axis), deg)
     _assert_rotation(R2)
     # rotating about an axis leaves that axis where it was
     i = "xyz".index(axis[0])
@@ -144,12 +161,14 @@ def test_matrix_from_axis_angle_right_hand_rule():
 
 def test_chord_by_hand():
     # J at the origin, T 10 up, S off to +x: delta 3 -> at right angles to T, on the side away from S
-    p, bad = fr.chord(v([0, 0, 0]), v([0, 10, 0]), v([5, 5, 0]), 3.0)
+    m, bad = fr.chord(M(v([0, 0, 0])), M(v([0, 10, 0])), M(v([5, 5, 0])), 3.0)
+    p = m.position
     assert not bad.any()
     d = p[0]
     np.testing.assert_allclose(np.linalg.norm(d), 3.0)
     np.testing.assert_allclose(d @ (np.array([0, 10, 0]) - d), 0, atol=1e-12)
     assert d[0] < 0 and abs(d[2]) < 1e-12
     # T closer than delta: undefined
-    p, bad = fr.chord(v([0, 0, 0]), v([0, 1, 0]), v([5, 5, 0]), 3.0)
+    m, bad = fr.chord(M(v([0, 0, 0])), M(v([0, 1, 0])), M(v([5, 5, 0])), 3.0)
+    p = m.position
     assert bad.all() and np.isnan(p).all()

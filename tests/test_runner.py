@@ -101,7 +101,7 @@ def test_step_through_and_passes():
     r3 = mt.run(s, t, stop=3)
     assert r3.names == ["root"] and len(r3.trace) == 3
     full = mt.run(s, t)
-    np.testing.assert_array_equal(r3.orientation("root"), full.step(2).orientation)
+    np.testing.assert_array_equal(r3.orientation("root"), full.step(2).marker.orientation)
     # the state after command k equals a run stopped at k
     for k in range(len(s.commands) + 1):
         rk = mt.run(s, t, stop=k)
@@ -192,9 +192,10 @@ def test_fallback_marker_in_singular_frames_only():
     assert np.isfinite(R).all()
     ok = np.arange(21) != 10
     np.testing.assert_array_equal(R[ok], base.orientation("rknee")[ok])
-    expect, _ = mt.frames.orient(t["RKNE"][10:11], t["RANK"][10:11], mt.frames.parse_axis("Y-"),
-                                 t["RTHI"][10:11], mt.frames.parse_axis("Z+"))
-    np.testing.assert_allclose(R[10], expect[0])
+    at = mt.frames.Marker.captured
+    expect, _ = mt.frames.orient(at(t["RKNE"][10:11]), at(t["RANK"][10:11]), mt.frames.parse_axis("Y-"),
+                                 at(t["RTHI"][10:11]), mt.frames.parse_axis("Z+"))
+    np.testing.assert_allclose(R[10], expect.orientation[0])
 
 
 def test_error_policy_names_line_and_first_frame():
@@ -246,7 +247,7 @@ def test_previous_run_is_reused_where_nothing_changed():
     r2 = mt.run(s, t, params={"shin": 12}, previous=r1)
     # everything before the shin's move is the very same array
     for a, b in zip(r1.trace, r2.trace):
-        same = a.position is b.position
+        same = a.marker.position is b.marker.position
         assert same == (a.index < 16), a.command.text
     fresh = mt.run(s, t, params={"shin": 12})
     _assert_same(r2, fresh)

@@ -1,7 +1,15 @@
 """orient's singular cases (section 13.5.3): exactly the degenerate frames, under each policy."""
 import numpy as np
 
-from mocaptutor.singular import orient_basis, runs, singular_measure, describe_frames, last_good_index
+from mocaptutor.frames import Marker, last_good_index, orient, parse_axis
+from mocaptutor.singular import runs, singular_measure, describe_frames
+
+
+def orient_basis(p1, p2, p3, **options):
+    """frames.orient with x+ at p2 and y+ towards p3: its x and y columns are e1 and e2."""
+    m, sing = orient(Marker.captured(p1), Marker.captured(p2), parse_axis("x+"), Marker.captured(p3),
+                     parse_axis("y+"), **options)
+    return m.orientation[:, :, 0], m.orientation[:, :, 1], sing
 
 
 def straightening(n=11):
@@ -44,7 +52,7 @@ def test_coincident_points():
 
 def test_hold_uses_last_good_second_axis():
     p1, p2, p3 = straightening()
-    e1, e2, sing = orient_basis(p1, p2, p3, hold="hold")
+    e1, e2, sing = orient_basis(p1, p2, p3, policy="hold")
     assert sing[5]
     np.testing.assert_allclose(e2[5], e2[4])
 
@@ -52,14 +60,14 @@ def test_hold_uses_last_good_second_axis():
 def test_hold_with_no_good_frame_before_stays_nan():
     p1, p2, p3 = straightening()
     p3[0] = [0, 1, 0]
-    e1, e2, sing = orient_basis(p1, p2, p3, hold="hold")
+    e1, e2, sing = orient_basis(p1, p2, p3, policy="hold")
     assert sing[0] and np.isnan(e2[0]).all()
 
 
 def test_hold_coincident_keeps_whole_frame():
     p1, p2, p3 = straightening()
     p2[6] = p1[6]
-    e1, e2, sing = orient_basis(p1, p2, p3, hold="hold")
+    e1, e2, sing = orient_basis(p1, p2, p3, policy="hold")
     np.testing.assert_allclose(e1[6], e1[4])
     np.testing.assert_allclose(e2[6], e2[4])
 

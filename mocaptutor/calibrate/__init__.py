@@ -59,7 +59,7 @@ Example
 ...                          start={"root_tilt": 36, "upper_arm": 13.2})   # doctest: +SKIP
 >>> print(fit)                                                  # doctest: +SKIP
 """
-from ._common import MAD_TO_SD, _vec  # noqa: F401  (constant; _vec is also used by calibrate_cli)
+from ._common import MAD_TO_SD, vec  # noqa: F401  (constant; vec is also used by calibrate_cli)
 from .centres import (FunctionalCentre, centre_params, functional_centre, offset_params, score_fit,
                       segment_frames, sphere_fit)
 from .lengths import LengthEstimate, LengthParam, estimate_lengths, length_params

@@ -1,42 +1,23 @@
 """Helpers shared by the calibration modules: reading a script, angles, statistics, formatting."""
 from __future__ import annotations
 
-import os
-
 import numpy as np
 
 from ..errors import ScriptError
 from ..runner import run
-from ..script import load_script, parse_script
-from ..script.commands import Script
 
 #: Robust spread: MAD times this estimates a Gaussian standard deviation.
 MAD_TO_SD = 1.4826
 
 
-def _script(script) -> Script:
-    if isinstance(script, Script):
-        return script
-    if isinstance(script, (str, os.PathLike)) and os.path.isfile(script):
-        return load_script(script)
-    if isinstance(script, str):
-        return parse_script(script)
-    raise TypeError("script must be a Script, a script file or a script's text")
-
-
-def _wrap(d):
-    """Angle differences folded into [-180, 180) degrees."""
-    return (np.asarray(d, dtype=float) + 180.0) % 360.0 - 180.0
-
-
-def _check_free(script, names):
+def check_free(script, names):
     unknown = [n for n in names if n not in script.param_defs]
     if unknown:
         raise ScriptError(f"the script has no parameter {unknown[0]!r} (parameters: "
                           f"{', '.join(script.param_defs) or 'none'})", source=script.source)
 
 
-def _linear(expr, values, name):
+def linear(expr, values, name):
     """(coefficient, constant) of ``expr`` as a function of parameter ``name``, or None if not linear."""
     v0 = dict(values)
     v0[name] = 0.0
@@ -49,12 +30,12 @@ def _linear(expr, values, name):
     return a, c
 
 
-def _vec(v) -> str:
+def vec(v) -> str:
     """A 3-vector as ``(x, y, z)`` with 4 decimals."""
     return "(" + ", ".join(f"{float(c):.4f}" for c in v) + ")"
 
 
-def _robust(x):
+def robust(x):
     """(median, MAD as a standard deviation, IQR, n) of the finite values of x."""
     x = np.asarray(x, dtype=float)
     x = x[np.isfinite(x)]
@@ -66,7 +47,7 @@ def _robust(x):
     return med, mad, float(q3 - q1), int(x.size)
 
 
-def _rms_frames(d):
+def rms_frames(d):
     """RMS over the frames whose three components are all finite, (3,); NaN if there are none.
 
     Parameters
@@ -77,6 +58,6 @@ def _rms_frames(d):
     return np.sqrt(np.mean(d[ok] ** 2, axis=0)) if ok.any() else np.full(3, np.nan)
 
 
-def _pass1(script, trial, params):
+def pass1(script, trial, params):
     """A run of the script's first pass only (where joints come from markers, without bone lengths)."""
     return run(script, trial, params=params, passes=script.passes[0])

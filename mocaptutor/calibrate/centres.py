@@ -14,7 +14,8 @@ from scipy.optimize import least_squares
 
 from ..errors import DataError, ScriptError
 from ..script.commands import Move, Position
-from ._common import _linear, _pass1, _script, _vec
+from ..script import as_script
+from ._common import linear, pass1, vec
 
 
 def _as_points(trial_or_result, markers):
@@ -201,9 +202,9 @@ class FunctionalCentre:
     def __str__(self) -> str:
         s = (f"{self.joint} functional centre in the {self.proximal} frame ({self.units or 'units'}), "
              f"{len(self.markers)} markers, {self.frames} frames:\n"
-             f"  sphere fit {_vec(self.sphere)} (residual RMS {self.sphere_rms:.4f})")
+             f"  sphere fit {vec(self.sphere)} (residual RMS {self.sphere_rms:.4f})")
         if self.score is not None:
-            s += f"\n  SCoRE      {_vec(self.score)} (residual RMS {self.score_rms:.4f})"
+            s += f"\n  SCoRE      {vec(self.score)} (residual RMS {self.score_rms:.4f})"
         return s
 
 
@@ -221,7 +222,7 @@ def offset_params(script, joint: str):
         P.
     offset : tuple of 3 Expr
     """
-    script = _script(script)
+    script = as_script(script)
     first = script.passes[0] if script.passes else None
     cmds = script.commands
     for i, c in enumerate(cmds):
@@ -265,9 +266,9 @@ def functional_centre(script, trial, joint: str, markers, *, params=None, result
     -------
     FunctionalCentre
     """
-    script = _script(script)
+    script = as_script(script)
     idx, base, _ = offset_params(script, joint)
-    res = result if result is not None else _pass1(script, trial, params)
+    res = result if result is not None else pass1(script, trial, params)
     st = res.state(idx)
     if base not in st:
         raise DataError(f"{base} is not made before {joint}")
@@ -306,7 +307,7 @@ def centre_params(script, centres: dict, *, params=None, method: str = "score"):
         script's offsets cannot represent, e.g. a hip centre below the root's x axis
         when the script only has ``hip_width``).
     """
-    script = _script(script)
+    script = as_script(script)
     values = script.resolve_params(params)
     rows, rhs, names, placed = [], [], [], []
     for joint, cen in centres.items():
@@ -325,7 +326,7 @@ def centre_params(script, centres: dict, *, params=None, method: str = "score"):
                 v0[n] = 0.0
             const = e.evaluate(v0)
             for n in e.names:
-                lin = _linear(e, {**values, **{m: 0.0 for m in names}}, n)
+                lin = linear(e, {**values, **{m: 0.0 for m in names}}, n)
                 if lin is None:
                     raise ScriptError(f"{joint}: the offset {e.text!r} is not linear in {n}", source=script.source)
                 row[names.index(n)] = lin[0]

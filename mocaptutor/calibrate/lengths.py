@@ -7,7 +7,8 @@ import numpy as np
 
 from ..errors import DataError
 from ..script.commands import Move, Position
-from ._common import _check_free, _linear, _pass1, _robust, _script
+from ..script import as_script
+from ._common import check_free, linear, pass1, robust
 
 
 @dataclass(frozen=True)
@@ -57,7 +58,7 @@ def length_params(script, params=None) -> list:
     -------
     list of LengthParam
     """
-    script = _script(script)
+    script = as_script(script)
     if len(script.passes) < 2:
         return []
     first = script.passes[0]
@@ -77,7 +78,7 @@ def length_params(script, params=None) -> list:
             continue
         e = m.offset[comps[0]]
         (name,) = e.names
-        lin = _linear(e, values, name)
+        lin = linear(e, values, name)
         if lin is None or lin[1] != 0.0 or lin[0] == 0.0:
             continue
         if c.m2 not in made1 or c.target not in made1:
@@ -151,7 +152,7 @@ def estimate_lengths(script, trial, lengths=None, *, params=None, result=None) -
     -------
     dict of str to LengthEstimate
     """
-    script = _script(script)
+    script = as_script(script)
     values = script.resolve_params(params, trial.subject)
     if lengths is None:
         bones = [b for b in length_params(script, values) if not b.circular]
@@ -159,10 +160,10 @@ def estimate_lengths(script, trial, lengths=None, *, params=None, result=None) -
         inferred = {(b.param, b.parent, b.child): b for b in length_params(script, values)}
         bones = []
         for name, pairs in lengths.items():
-            _check_free(script, [name])
+            check_free(script, [name])
             for parent, child in pairs:
                 bones.append(inferred.get((name, parent, child), LengthParam(name, parent, child, 1.0, 1, 0)))
-    res = result if result is not None else _pass1(script, trial, values)
+    res = result if result is not None else pass1(script, trial, values)
     st = res.state(script.passes[0]) if res.trace is not None else None
 
     def pos(name):
@@ -179,10 +180,10 @@ def estimate_lengths(script, trial, lengths=None, *, params=None, result=None) -
                 d = np.linalg.norm(pos(b.child) - pos(b.parent), axis=1) / abs(b.coef)
             except KeyError as exc:
                 raise DataError(f"cannot measure {name}: {exc.args[0]}") from None
-            med, sd, _, _ = _robust(d)
+            med, sd, _, _ = robust(d)
             per[f"{b.parent}-{b.child}"] = (med, sd)
             all_d.append(d)
-        med, sd, iqr, n = _robust(np.concatenate(all_d))
+        med, sd, iqr, n = robust(np.concatenate(all_d))
         out[name] = LengthEstimate(name, med, med, sd, iqr, n, group, per, float(values[name]),
                                    any(b.circular for b in group))
     return out

@@ -14,7 +14,9 @@ from scipy.optimize import least_squares
 
 from ..errors import DataError
 from ..runner import run
-from ._common import _check_free, _rms_frames, _script, _vec, _wrap
+from ..script import as_script
+from ..angles import angle_difference
+from ._common import check_free, rms_frames, vec
 
 
 def _known_angles(known, joints, n_frames):
@@ -87,7 +89,7 @@ SINGULAR_PENALTY = 90.0
 def _angles_vector(result, joints, known, fill=SINGULAR_PENALTY):
     parts = []
     for j in joints:
-        d = _wrap(result.angles(j) - known[j])
+        d = angle_difference(result.angles(j), known[j])
         parts.append(np.where(np.isfinite(d), d, fill).ravel())
     return np.concatenate(parts) if parts else np.zeros(0)
 
@@ -190,7 +192,7 @@ class PoseFit:
             lines.append(f"  not separable by this pose: {terms}")
         worst = sorted(self.residual.items(), key=lambda kv: -float(np.max(kv[1])))[:5]
         lines.append("  largest residuals (RMS deg, 3 components): "
-                     + "; ".join(f"{j} {_vec(r)}" for j, r in worst))
+                     + "; ".join(f"{j} {vec(r)}" for j, r in worst))
         if self.singular_frames:
             lines.append(f"  {self.singular_frames} frame(s) with a singular angle left out")
         lines.append(f"  ({u}; [k] = k-th angle of the joint's Euler sequence)")
@@ -250,9 +252,9 @@ def fit_pose(script, trial, known_angles=None, free=None, start=None, bounds=Non
     moves the least-squares solution by ``dp = pinv(J) @ dk``. Each angle component
     of each joint is taken in turn as off by ``pose_error_deg`` in every frame.
     """
-    script = _script(script)
+    script = as_script(script)
     free = list(free) if free is not None else list(script.param_defs)
-    _check_free(script, free)
+    check_free(script, free)
     base = script.resolve_params(params, trial.subject)
     x0 = np.array([float((start or {}).get(n, base[n])) for n in free])
     lo = np.full(len(free), -np.inf)
@@ -272,7 +274,7 @@ def fit_pose(script, trial, known_angles=None, free=None, start=None, bounds=Non
     F = r0.n_frames
 
     # frames already singular at the start are left out; frames that become singular later are penalised
-    fill = {j: ~np.isfinite(_wrap(r0.angles(j) - known[j])) for j in joints}
+    fill = {j: ~np.isfinite(angle_difference(r0.angles(j), known[j])) for j in joints}
 
     def f_of(result):
         v = _angles_vector(result, joints, known)
@@ -336,9 +338,9 @@ def fit_pose(script, trial, known_angles=None, free=None, start=None, bounds=Non
 
     residual, sing = {}, np.zeros(F, bool)
     for j in joints:
-        d = _wrap(result.angles(j) - known[j])
+        d = angle_difference(result.angles(j), known[j])
         sing |= ~np.isfinite(d).all(axis=1)
-        residual[j] = _rms_frames(d)
+        residual[j] = rms_frames(d)
     v = f_of(result)
     values = dict(zip(free, (float(t) for t in x)))
     return PoseFit(values=values, start=dict(zip(free, (float(t) for t in x0))),

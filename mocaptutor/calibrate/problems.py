@@ -6,19 +6,14 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..runner import run
+from ..singular import runs
 from ..trial import unit_scale
-from ._common import _robust, _script
+from ..script import as_script
+from ._common import robust
 from .lengths import estimate_lengths, length_params
 
 #: Names of the joints :func:`find_problems` checks against the floor (substrings).
 FOOT_WORDS = ("toe", "heel", "foot", "ankle")
-
-
-def _runs(mask):
-    """Contiguous runs of True in a (F,) bool array: list of (start, stop)."""
-    m = np.concatenate([[False], np.asarray(mask, bool), [False]])
-    d = np.flatnonzero(np.diff(m.astype(np.int8)))
-    return list(zip(d[0::2].tolist(), d[1::2].tolist()))
 
 
 @dataclass
@@ -101,7 +96,7 @@ def find_problems(script, trial, *, params=None, floor: float = 0.0, up: str = "
     -------
     list of Problem
     """
-    script = _script(script)
+    script = as_script(script)
     values = script.resolve_params(params, trial.subject)
     res = run(script, trial, params=values)
     units = res.units
@@ -133,7 +128,7 @@ def find_problems(script, trial, *, params=None, floor: float = 0.0, up: str = "
                    f"(spread {e.spread:.3f}); a bone too long puts the foot low")
         elif cands:
             best, why = cands[0], "the nearest bone length above the joint"
-        problems.append(Problem("floor", f, _runs(below), float(-np.nanmin(h)), best, why))
+        problems.append(Problem("floor", f, runs(below), float(-np.nanmin(h)), best, why))
     st = res.state(script.passes[0]) if script.passes else {}
     pass1 = [c for c in script.commands if c.pass_name == (script.passes[0] if script.passes else None)]
     seen = set()
@@ -142,7 +137,7 @@ def find_problems(script, trial, *, params=None, floor: float = 0.0, up: str = "
             continue
         seen.add((b.parent, b.child))
         d = np.linalg.norm(st[b.child][0] - st[b.parent][0], axis=1)
-        med, sd, _, _ = _robust(d)
+        med, sd, _, _ = robust(d)
         dev = d - med
         bad = np.isfinite(dev) & (np.abs(dev) > max(jump * sd, min_jump))
         if not bad.any():
@@ -169,6 +164,6 @@ def find_problems(script, trial, *, params=None, floor: float = 0.0, up: str = "
             why = f"a change of {best} alone explains {100 * share:.0f}% of the length's variation"
         else:
             best = None
-        problems.append(Problem("length", b.child, _runs(bad), float(np.nanmax(np.abs(dev[bad]))), best,
+        problems.append(Problem("length", b.child, runs(bad), float(np.nanmax(np.abs(dev[bad]))), best,
                                 f"{b.parent}-{b.child} median {med:.3f}, spread {sd:.3f}; " + why))
     return problems

@@ -6,7 +6,8 @@ import re
 
 from ..errors import ScriptError
 from ..script import parse_script
-from ._common import _check_free, _script
+from ..script import as_script
+from ._common import check_free
 
 _BEGIN = "# --- calibration (mocaptutor, section 13.5.6) ---"
 _END = "# --- end of calibration ---"
@@ -34,8 +35,8 @@ def fitted_script(script, values: dict, notes=()) -> str:
     -------
     str
     """
-    script = _script(script)
-    _check_free(script, list(values))
+    script = as_script(script)
+    check_free(script, list(values))
     lines = script.text.splitlines()
     for name, v in values.items():
         p = script.param_defs[name]
@@ -67,7 +68,7 @@ def write_fitted_script(path, script, values: dict, notes=(), inputs=()) -> str:
     """
     from ..io.safe import write_text
 
-    script = _script(script)
+    script = as_script(script)
     text = fitted_script(script, values, notes)
     protect = list(inputs) + ([script.source] if script.source and os.path.exists(script.source) else [])
     write_text(path, text, inputs=protect)

@@ -5,7 +5,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ._common import _pass1, _script, _vec
+from ..script import as_script
+from ._common import pass1, vec
 from .centres import centre_params, functional_centre
 from .lengths import estimate_lengths
 
@@ -48,7 +49,7 @@ class SelfCalibration:
                          + ", ".join(f"{k} = {v:.4f}" for k, v in offs.items()))
             for j, r in self.centre_residual.items():
                 lines.append(f"    {j}: centre not representable by the script's offsets "
-                             f"{_vec(r)}")
+                             f"{vec(r)}")
         return "\n".join(lines)
 
 
@@ -79,11 +80,11 @@ def self_calibrate(script, trial, *, centres=None, lengths=True, params=None, me
     -------
     SelfCalibration
     """
-    script = _script(script)
+    script = as_script(script)
     values = script.resolve_params(params, trial.subject)
     found, fc, resid = {}, {}, {}
     if centres:
-        res = _pass1(script, trial, values)
+        res = pass1(script, trial, values)
         for joint, markers in centres.items():
             fc[joint] = functional_centre(script, trial, joint, markers, result=res)
         found, resid = centre_params(script, fc, params=values, method=method)

@@ -6,7 +6,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..runner import run
-from ._common import _check_free, _rms_frames, _script, _wrap
+from ..script import as_script
+from ..angles import angle_difference
+from ._common import check_free, rms_frames
 
 
 @dataclass
@@ -74,8 +76,8 @@ def sensitivity(script, trial, param: str, step: float | None = None, *, params=
     -------
     Sensitivity
     """
-    script = _script(script)
-    _check_free(script, [param])
+    script = as_script(script)
+    check_free(script, [param])
     base = script.resolve_params(params, trial.subject)
     if previous is None or previous.script is not script:
         previous = run(script, trial, params=base)
@@ -86,9 +88,9 @@ def sensitivity(script, trial, param: str, step: float | None = None, *, params=
     names = list(joints) if joints is not None else previous.angle_names
     der, rms = {}, {}
     for j in names:
-        d = _wrap(rp.angles(j) - rm.angles(j)) / (2 * h)
+        d = angle_difference(rp.angles(j), rm.angles(j)) / (2 * h)
         der[j] = d
-        rms[j] = _rms_frames(d)
+        rms[j] = rms_frames(d)
     return Sensitivity(param, float(v), h, der, rms, script.units)
 
 
@@ -112,7 +114,7 @@ def sensitivity_table(script, trial, params=None, *, values=None, joints=None, c
     dict of str to dict of str to float
         ``table[param][joint]``: RMS degrees per unit.
     """
-    script = _script(script)
+    script = as_script(script)
     names = list(params) if params is not None else list(script.param_defs)
     base = run(script, trial, params=values)
     out = {}

@@ -313,7 +313,7 @@ def write_c3d(result, path, axis_length: float | None = None, inputs=()) -> None
     inputs : sequence of path, optional
         Files that must not be overwritten (the trial's source is always protected).
     """
-    trial_in = getattr(result, "_trial_in", None) or result.trial
+    trial_in = getattr(result, "input_trial", None) or result.trial
     src = trial_in.source or result.trial.source
     ins = list(inputs) + [p for p in (src, result.trial.source) if p]
     if src and os.fspath(src).lower().endswith(".c3d"):

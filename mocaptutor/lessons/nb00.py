@@ -21,6 +21,9 @@ _NAMES = {"x+": "right", "x-": "left", "y+": "up", "y-": "down", "z+": "back (be
           "z-": "forward (where the performer faces)"}
 
 
+_LAB = frames.Marker.captured(np.zeros((1, 3)))  # one frame at the origin, aligned with the lab
+
+
 def lab_tripod() -> MotionData:
     """A single tripod at the origin whose axes are the lab's (one frame, inches)."""
     return MotionData(positions={"lab": np.zeros((1, 3))},
@@ -34,7 +37,7 @@ def turning_tripod(axis: str = "y+", n_frames: int = 73, rate: float = 12.0) -> 
     """
     ax = frames.parse_axis(axis)
     degrees = np.linspace(0.0, 360.0, n_frames)
-    turned = np.stack([frames.rotate(frames.identity(1), ax, d)[0] for d in degrees])
+    turned = np.stack([frames.rotate(_LAB, ax, d).orientation[0] for d in degrees])
     return MotionData(
         positions={"lab": np.tile([-1.5, 0.0, 0.0], (n_frames, 1)),
                    "turning": np.tile([1.5, 0.0, 0.0], (n_frames, 1))},
@@ -94,7 +97,7 @@ def check_turn(answer):
     v = axis_vector(answer)
     if v is None:
         return wrong(f"{answer!r} is not an axis token (x+ x- y+ y- z+ z-) or a 3-vector.")
-    z = frames.rotate(frames.identity(1), frames.parse_axis("x+"), 90.0)[0][:, 2]
+    z = frames.rotate(_LAB, frames.parse_axis("x+"), 90.0).orientation[0][:, 2]
     if np.allclose(v, z, atol=1e-6):
         return correct(f"z turns from back to {_token(z)} ({_NAMES[_token(z)]}); "
                        "the root's `rotate root x+ 45` goes half of that way (13.5.2).")

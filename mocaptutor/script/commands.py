@@ -9,8 +9,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+from ..errors import ScriptError
 from ..frames import Axis
-from .expr import Expr
+from .expr import Expr, ExprError
 
 
 @dataclass
@@ -286,9 +287,6 @@ class Script:
         Parameters are evaluated in order, so a parameter's expression sees the
         resolved values of those above it.
         """
-        from ..errors import ScriptError
-        from .expr import ExprError
-
         overrides = dict(overrides or {})
         subject = subject or {}
         unknown = [k for k in overrides if k not in self.param_defs]
@@ -309,8 +307,12 @@ class Script:
             elif name in subject:
                 values[name] = float(subject[name])
             else:
-                try:
-                    values[name] = p.expr.evaluate(values)
-                except ExprError as e:
-                    raise ScriptError(e.message, p.line, p.column, self.source) from None
+                values[name] = self.value(p.expr, values, p)
         return values
+
+    def value(self, expr, values: dict, where) -> float:
+        """Evaluate a number argument with these parameter values; an error names ``where``'s line."""
+        try:
+            return expr.evaluate(values)
+        except ExprError as e:
+            raise ScriptError(e.message, where.line, where.column, self.source) from None

@@ -12,6 +12,7 @@ column, and words a student can act on.
 from __future__ import annotations
 
 import difflib
+import os
 import re
 from pathlib import Path
 
@@ -135,6 +136,18 @@ def load_script(path) -> Script:
     except OSError as exc:
         raise ScriptError(f"cannot read the script: {exc.strerror or exc}", source=str(p)) from None
     return parse_script(text, source=str(p))
+
+
+def as_script(script) -> Script:
+    """A Script as it is; a script file's path (str or PathLike) read; any other text parsed."""
+    if isinstance(script, Script):
+        return script
+    if isinstance(script, os.PathLike) or (isinstance(script, str) and "\n" not in script
+                                           and os.path.isfile(script)):
+        return load_script(script)
+    if isinstance(script, str):
+        return parse_script(script)
+    raise TypeError("script must be a Script, a script file or a script's text")
 
 
 class _Parser:

@@ -13,28 +13,17 @@ be measured without a browser.
 from __future__ import annotations
 
 import html
-import os
 import time
 
 import numpy as np
 
+from ..script import as_script
 from .controls import CommandStepper, FrameScrubber, ParamSliders
 from .data import MotionData, guess_up, joint_names, joint_sequence
 from .plots import AnglePlots
 from .scene import Scene
 
 __all__ = ["Explorer"]
-
-
-def _as_script(script):
-    import mocaptutor as mt
-
-    if isinstance(script, (str, os.PathLike)):
-        text = os.fspath(script)
-        if "\n" not in text and os.path.exists(text):
-            return mt.load_script(text)
-        return mt.parse_script(text)
-    return script
 
 
 def _safe(fn, *args, **kwargs):
@@ -119,7 +108,7 @@ class Explorer:
         import mocaptutor as mt
 
         self._mt = mt
-        self.script = _as_script(script)
+        self.script = as_script(script)
         self.trial = trial
         self.truth = truth
         self.run_kwargs = dict(run_kwargs or {})

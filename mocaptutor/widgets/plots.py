@@ -30,6 +30,8 @@ import zlib
 
 import numpy as np
 
+from ..singular import runs
+
 __all__ = ["AnglePlots", "BandedPNG", "runs"]
 
 _COMPONENT_COLOURS = ("#d62728", "#2ca02c", "#1f5fd4")  # x red, y green, z blue, as the tripods
@@ -47,32 +49,6 @@ def _colours(seq: str) -> list:
     if seq[0] == seq[2]:
         colours[2] = "#7f7f7f"
     return colours
-
-
-def runs(mask) -> list:
-    """Start and end (exclusive) indices of the runs of True in a boolean series.
-
-    Parameters
-    ----------
-    mask : array_like of bool, shape (F,)
-
-    Returns
-    -------
-    list of tuple of int
-        ``[(start, stop), ...]`` with ``mask[start:stop]`` all True.
-
-    Examples
-    --------
-    >>> runs([False, True, True, False, True])
-    [(1, 3), (4, 5)]
-    """
-    m = np.asarray(mask, dtype=bool).astype(np.int8)
-    if m.size == 0:
-        return []
-    d = np.diff(np.concatenate([[0], m, [0]]))
-    starts = np.flatnonzero(d == 1)
-    stops = np.flatnonzero(d == -1)
-    return list(zip(starts.tolist(), stops.tolist()))
 
 
 def _chunk(kind: bytes, data: bytes) -> bytes:
