@@ -247,44 +247,10 @@ def add_info(sub):
     return cmd_info
 
 
-def trial_info(trial) -> str:
-    """A plain-text description of a trial (what ``mocaptutor info`` prints)."""
-    F = trial.n_frames
-    last = trial.first_frame + F - 1
-    lines = [
-        f"file:        {trial.source}",
-        f"frames:      {F} (C3D frames {trial.first_frame}-{last}), {F / trial.rate:.3f} s",
-        f"rate:        {trial.rate:g} Hz",
-        f"units:       {trial.units}",
-    ]
-    if trial.prefix:
-        lines.append(f"prefix:      {trial.prefix} (stripped from the labels)")
-    gaps = trial.gaps()
-    with_gaps = sum(1 for v in gaps.values() if v)
-    lines.append(f"markers:     {len(trial.markers)} ({with_gaps} with gaps)")
-    width = max((len(k) for k in gaps), default=4)
-    for name, n in gaps.items():
-        lines.append(f"  {name:<{width}}  gaps {n:5d} frames" + ("" if n == 0 else f" ({100 * n / max(F, 1):.0f}%)"))
-    if trial.outputs:
-        lines.append(f"outputs:     {len(trial.outputs)} (model outputs, not positions)")
-        lines.append(textwrap.fill(" ".join(trial.outputs), width=88, initial_indent="  ", subsequent_indent="  "))
-    if trial.subject:
-        lines.append(f"subject:     {len(trial.subject)} parameters")
-        for k, v in trial.subject.items():
-            lines.append(f"  {k} = {v:g}")
-    if trial.events:
-        lines.append(f"events:      {len(trial.events)}")
-        for e in trial.events:
-            ctx = f"{e.context} " if e.context else ""
-            frame = int(round(e.time * trial.rate)) + 1
-            lines.append(f"  {e.time:9.3f} s  frame {frame:6d}  {ctx}{e.label}")
-    return "\n".join(lines)
-
-
 def cmd_info(args) -> int:
     from .io import read_c3d
 
-    print(trial_info(read_c3d(args.trial)))
+    print(read_c3d(args.trial).info())
     return OK
 
 

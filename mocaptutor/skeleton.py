@@ -13,35 +13,46 @@ it were rigid.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
 from .errors import DataError
 
 
-@dataclass
-class SkeletonJoint:
-    """One joint of the tree.
+@dataclass(frozen=True)
+class Joint:
+    """One joint of a skeleton: a script's ``joint`` line, a synthetic body's joint, a node of a tree.
 
     Attributes
     ----------
     name : str
+        The virtual marker (or the body's joint) it stands for, e.g. ``'rknee'``.
     parent : str or None
         None for the root.
     sequence : str
         Euler sequence of its angles (scipy convention), e.g. ``'ZXY'``.
+    offset : tuple of 3 float
+        Position in the parent's frame, relative to the parent joint (a synthetic body's).
+    end : bool
+        End effector: no rotation of its own, its frame is the parent's.
+    segment : str
+        What the joint's frame stands for (``'right shank'``).
     children : list of str
+        Set by :func:`build_tree`.
+    line, column : int
+        Where a script declares it (0 when it comes from elsewhere).
     """
 
     name: str
-    parent: str | None
+    parent: str | None = None
     sequence: str = "ZXY"
-    children: list = None
-
-    def __post_init__(self):
-        if self.children is None:
-            self.children = []
+    offset: tuple = (0.0, 0.0, 0.0)
+    end: bool = False
+    segment: str = ""
+    children: list = field(default_factory=list)
+    line: int = 0
+    column: int = 0
 
 
 @dataclass
@@ -75,27 +86,17 @@ class BoneOffset:
         return bool(self.max_deviation <= tol)
 
 
-def joint_fields(j):
-    """``(name, parent, sequence)`` of a joint record (``Joint`` or tuple)."""
-    name = getattr(j, "name", None) or getattr(j, "child", None)
-    if name is None:
-        t = tuple(j) + (None, None)
-        name, parent, seq = t[0], t[1], t[2]
-    else:
-        parent, seq = getattr(j, "parent", None), getattr(j, "sequence", None)
-    return str(name), (str(parent) if parent else None), (seq or "ZXY")
-
-
 def build_tree(joints) -> list:
     """Order the joints root first, each parent before its children.
 
     Parameters
     ----------
-    joints : sequence of Joint or (name, parent, sequence) tuples
+    joints : sequence of Joint
 
     Returns
     -------
-    list of SkeletonJoint
+    list of Joint
+        With their ``children`` set.
         Depth-first order from the single root, children in script order.
 
     Raises
@@ -104,23 +105,24 @@ def build_tree(joints) -> list:
         No joints, no root or more than one, an unknown parent, a repeated
         name or a cycle.
     """
-    joints = [joint_fields(j) for j in joints or ()]
+    joints = list(joints or ())
     if not joints:
         raise DataError("the script declares no joints (add `joint NAME PARENT` lines)")
-    nodes = {}
-    for name, parent, seq in joints:
-        if name in nodes:
-            raise DataError(f"joint {name!r} is declared twice")
-        nodes[name] = SkeletonJoint(name, parent, seq)
-    roots = [n for n in nodes.values() if n.parent is None]
+    children = {}
+    for j in joints:
+        if j.name in children:
+            raise DataError(f"joint {j.name!r} is declared twice")
+        children[j.name] = []
+    roots = [j for j in joints if j.parent is None]
     if len(roots) != 1:
         names = ", ".join(r.name for r in roots) or "none"
         raise DataError(f"a skeleton needs exactly one root joint (a joint without parent); found {names}")
-    for n in nodes.values():
-        if n.parent is not None:
-            if n.parent not in nodes:
-                raise DataError(f"joint {n.name!r} has parent {n.parent!r}, which is not a joint")
-            nodes[n.parent].children.append(n.name)
+    for j in joints:
+        if j.parent is not None:
+            if j.parent not in children:
+                raise DataError(f"joint {j.name!r} has parent {j.parent!r}, which is not a joint")
+            children[j.parent].append(j.name)
+    nodes = {j.name: replace(j, children=children[j.name]) for j in joints}
     order = []
     stack = [roots[0].name]
     while stack:

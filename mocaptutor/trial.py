@@ -7,6 +7,7 @@ Missing samples (gaps) are NaN.
 """
 from __future__ import annotations
 
+import textwrap
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -203,6 +204,39 @@ class Trial:
             source=self.source,
             up=self.up,
         )
+
+    def info(self) -> str:
+        """A plain-text description of the trial (what ``mocaptutor info`` prints)."""
+        F = self.n_frames
+        last = self.first_frame + F - 1
+        lines = [
+            f"file:        {self.source}",
+            f"frames:      {F} (C3D frames {self.first_frame}-{last}), {F / self.rate:.3f} s",
+            f"rate:        {self.rate:g} Hz",
+            f"units:       {self.units}",
+        ]
+        if self.prefix:
+            lines.append(f"prefix:      {self.prefix} (stripped from the labels)")
+        gaps = self.gaps()
+        with_gaps = sum(1 for v in gaps.values() if v)
+        lines.append(f"markers:     {len(self.markers)} ({with_gaps} with gaps)")
+        width = max((len(k) for k in gaps), default=4)
+        for name, n in gaps.items():
+            lines.append(f"  {name:<{width}}  gaps {n:5d} frames" + ("" if n == 0 else f" ({100 * n / max(F, 1):.0f}%)"))
+        if self.outputs:
+            lines.append(f"outputs:     {len(self.outputs)} (model outputs, not positions)")
+            lines.append(textwrap.fill(" ".join(self.outputs), width=88, initial_indent="  ", subsequent_indent="  "))
+        if self.subject:
+            lines.append(f"subject:     {len(self.subject)} parameters")
+            for k, v in self.subject.items():
+                lines.append(f"  {k} = {v:g}")
+        if self.events:
+            lines.append(f"events:      {len(self.events)}")
+            for e in self.events:
+                ctx = f"{e.context} " if e.context else ""
+                frame = int(round(e.time * self.rate)) + 1
+                lines.append(f"  {e.time:9.3f} s  frame {frame:6d}  {ctx}{e.label}")
+        return "\n".join(lines)
 
     def __repr__(self) -> str:
         src = f", source={self.source!r}" if self.source else ""

@@ -14,7 +14,7 @@ from hypothesis import strategies as st
 
 import mocaptutor as mt
 from mocaptutor.errors import DataError
-from mocaptutor.io.c3d import _dec_float, check_c3d, read_c3d, result_points, write_c3d, write_trial
+from mocaptutor.io.c3d import dec_float, check_c3d, read_c3d, result_points, write_c3d, write_trial
 from mocaptutor.trial import Event, Trial
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -508,8 +508,8 @@ def test_ezc3d_written_files_pass_the_check(walk_result, tmp_path):
 
 def test_dec_float():
     # 1.0 in DEC F: sign 0, exponent 129, mantissa 0 -> words 0x4080, 0x0000
-    assert _dec_float(struct.pack("<HH", 0x4080, 0)) == 1.0
-    assert _dec_float(struct.pack("<HH", 0xC140, 0)) == -3.0
+    assert dec_float(struct.pack("<HH", 0x4080, 0)) == 1.0
+    assert dec_float(struct.pack("<HH", 0xC140, 0)) == -3.0
 
 
 def test_vicon_files_say_the_lab_is_z_up():

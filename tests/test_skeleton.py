@@ -12,7 +12,7 @@ from scipy.spatial.transform import Rotation
 import mocaptutor as mt
 from mocaptutor.errors import DataError
 from mocaptutor.io.c3d import read_c3d
-from mocaptutor.skeleton import bone_offsets, bone_vectors, build_tree, offsets_report
+from mocaptutor.skeleton import Joint, bone_offsets, bone_vectors, build_tree, offsets_report
 
 ROOT = Path(__file__).resolve().parents[1]
 LEG = ROOT / "data" / "scripts" / "chapter_leg.mcs"
@@ -20,19 +20,20 @@ WALK = ROOT / "data" / "synthetic" / "walk.c3d"
 
 
 def test_tree_order_and_errors():
-    tree = build_tree([("a", None, "ZXY"), ("b", "a", "XYZ"), ("c", "b", None), ("d", "a", None)])
+    J = Joint
+    tree = build_tree([J("a", None, "ZXY"), J("b", "a", "XYZ"), J("c", "b"), J("d", "a")])
     assert [j.name for j in tree] == ["a", "b", "c", "d"]
     assert tree[0].children == ["b", "d"] and tree[2].sequence == "ZXY"
     with pytest.raises(DataError, match="no joints"):
         build_tree([])
     with pytest.raises(DataError, match="exactly one root"):
-        build_tree([("a", None, None), ("b", None, None)])
+        build_tree([J("a"), J("b")])
     with pytest.raises(DataError, match="not a joint"):
-        build_tree([("a", None, None), ("b", "x", None)])
+        build_tree([J("a"), J("b", "x")])
     with pytest.raises(DataError, match="twice"):
-        build_tree([("a", None, None), ("a", None, None)])
+        build_tree([J("a"), J("a")])
     with pytest.raises(DataError, match="not connected"):
-        build_tree([("a", None, None), ("b", "c", None), ("c", "b", None)])
+        build_tree([J("a"), J("b", "c"), J("c", "b")])
 
 
 @settings(max_examples=40, deadline=None)

@@ -83,7 +83,7 @@ def bvh_motion(result, order="ZXY", scale=1.0, up="y", fill="hold"):
 
     Returns
     -------
-    tree : list of SkeletonJoint
+    tree : list of Joint
         Root first.
     offsets : dict of str to ndarray (3,)
         Scaled; the root's is zero.

@@ -17,10 +17,10 @@ renamed into place, and an output that is one of the inputs is refused.
 """
 from __future__ import annotations
 
-from .c3d_check import C3DLayout, _dec_float, check_c3d  # noqa: F401
+from .c3d_check import C3DLayout, dec_float, check_c3d  # noqa: F401
 from .c3d_read import OUTPUT_GROUPS, point_labels, read_c3d  # noqa: F401
 from .c3d_write import (  # noqa: F401
-    _ezc3d_from_points, _set_param, _write_ezc3d, angle_sources, axis_points, result_points, result_units,
+    ezc3d_from_points, set_param, write_ezc3d, angle_sources, axis_points, result_points, result_units,
     write_c3d, write_trial,
 )
 

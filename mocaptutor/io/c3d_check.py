@@ -69,14 +69,14 @@ def _scalar(params, key, kind, endian):
     if fmt is None or len(raw) < abs(typ):
         return None
     if typ == 4 and kind == "DEC":
-        return _dec_float(raw[:4])
+        return dec_float(raw[:4])
     val = struct.unpack(endian + fmt, raw[: abs(typ)])[0]
     if typ == 2 and kind == "u":
         val &= 0xFFFF
     return val
 
 
-def _dec_float(b: bytes) -> float:
+def dec_float(b: bytes) -> float:
     """A VAX/DEC F single float (4 bytes as stored) as a Python float.
 
     Its two 16-bit words are in the opposite order to an IEEE little-endian
@@ -154,8 +154,8 @@ def check_c3d(path) -> C3DLayout:
     w = struct.unpack("<256H", head)
     n_points, analog_total, first, last, data_block = w[1], w[2], w[3], w[4], w[8]
     if kind == "DEC":
-        scale = _dec_float(head[12:16])
-        rate = _dec_float(head[20:24])
+        scale = dec_float(head[12:16])
+        rate = dec_float(head[20:24])
     else:
         scale = struct.unpack("<f", head[12:16])[0]
         rate = struct.unpack("<f", head[20:24])[0]

@@ -65,21 +65,21 @@ def read_c3d(path, units: str | None = None) -> Trial:
     except Exception as exc:  # ezc3d raises RuntimeError, OSError, ValueError...
         raise DataError(f"{path}: ezc3d could not read it: {exc}") from None
     try:
-        return _trial_from_ezc3d(c, path, units)
+        return trial_from_ezc3d(c, path, units)
     except DataError:
         raise
     except (KeyError, ValueError, IndexError, TypeError) as exc:
         raise DataError(f"{path}: unexpected C3D content: {exc}") from None
 
 
-def _param(c, group, name, default=None):
+def get_param(c, group, name, default=None):
     try:
         return c["parameters"][group][name]["value"]
     except KeyError:
         return default
 
 
-def _strings(v) -> list:
+def as_strings(v) -> list:
     if v is None:
         return []
     if isinstance(v, str):
@@ -89,20 +89,20 @@ def _strings(v) -> list:
 
 def point_labels(c) -> list:
     """All point labels of an ezc3d object, LABELS then LABELS2, LABELS3..., stripped."""
-    labels = _strings(_param(c, "POINT", "LABELS", []))
+    labels = as_strings(get_param(c, "POINT", "LABELS", []))
     k = 2
     while True:
-        more = _param(c, "POINT", f"LABELS{k}")
+        more = get_param(c, "POINT", f"LABELS{k}")
         if more is None:
             break
-        labels += _strings(more)
+        labels += as_strings(more)
         k += 1
     return [s.strip() for s in labels]
 
 
-def _prefixes(c, labels) -> list:
+def label_prefixes(c, labels) -> list:
     """Subject label prefixes declared in SUBJECTS, or one common ``name:`` prefix."""
-    declared = [p.strip() for p in _strings(_param(c, "SUBJECTS", "LABEL_PREFIXES", [])) if p.strip()]
+    declared = [p.strip() for p in as_strings(get_param(c, "SUBJECTS", "LABEL_PREFIXES", [])) if p.strip()]
     if declared:
         return declared
     with_colon = [s for s in labels if ":" in s]
@@ -113,14 +113,14 @@ def _prefixes(c, labels) -> list:
     return []
 
 
-def _strip(label, prefixes):
+def strip_prefix(label, prefixes):
     for p in prefixes:
         if label.startswith(p):
             return label[len(p) :]
     return label
 
 
-def _unique(names):
+def unique_names(names):
     seen = {}
     out = []
     for i, n in enumerate(names):
@@ -135,8 +135,8 @@ def _unique(names):
     return out
 
 
-def _first_frame(c) -> int:
-    v = _param(c, "TRIAL", "ACTUAL_START_FIELD")
+def read_first_frame(c) -> int:
+    v = get_param(c, "TRIAL", "ACTUAL_START_FIELD")
     if v is not None and len(v) >= 2:
         ff = int(v[0]) % 65536 + 65536 * (int(v[1]) % 65536)
         if ff > 0:
@@ -144,25 +144,25 @@ def _first_frame(c) -> int:
     return int(c["header"]["points"]["first_frame"]) + 1
 
 
-def _trial_from_ezc3d(c, path, units) -> Trial:
+def trial_from_ezc3d(c, path, units) -> Trial:
     labels = point_labels(c)
     pts = np.asarray(c["data"]["points"], dtype=float)
     n_pts = pts.shape[1]
     if len(labels) < n_pts:
         labels += [""] * (n_pts - len(labels))
     labels = labels[:n_pts]
-    prefixes = _prefixes(c, labels)
-    names = _unique([_strip(s, prefixes) for s in labels])
+    prefixes = label_prefixes(c, labels)
+    names = unique_names([strip_prefix(s, prefixes) for s in labels])
 
     output_labels = set()
     groups = set(OUTPUT_GROUPS)
-    for g in _strings(_param(c, "POINT", "TYPE_GROUPS", [])):
+    for g in as_strings(get_param(c, "POINT", "TYPE_GROUPS", [])):
         g = g.strip().upper()
-        if g and isinstance(_param(c, "POINT", g), list):
+        if g and isinstance(get_param(c, "POINT", g), list):
             groups.add(g)
     for g in groups:
-        for s in _strings(_param(c, "POINT", g, [])):
-            output_labels.add(_strip(s.strip(), prefixes))
+        for s in as_strings(get_param(c, "POINT", g, [])):
+            output_labels.add(strip_prefix(s.strip(), prefixes))
 
     try:
         res = np.asarray(c["data"]["meta_points"]["residuals"], dtype=float)[0]
@@ -180,13 +180,13 @@ def _trial_from_ezc3d(c, path, units) -> Trial:
             a[missing[i]] = np.nan
             markers[name] = a
 
-    u = _strings(_param(c, "POINT", "UNITS", ["mm"]))
+    u = as_strings(get_param(c, "POINT", "UNITS", ["mm"]))
     try:
         file_units = normalize_units(u[0] if u and u[0].strip() else "mm")
     except ValueError:
         raise DataError(f"{path}: POINT:UNITS is {u[0]!r}, not a length unit") from None
 
-    rate = _param(c, "POINT", "RATE")
+    rate = get_param(c, "POINT", "RATE")
     rate = float(rate[0]) if rate is not None and len(rate) else float(c["header"]["points"]["frame_rate"])
 
     subject = {}
@@ -198,12 +198,12 @@ def _trial_from_ezc3d(c, path, units) -> Trial:
             subject[name] = float(v.reshape(-1)[0])
 
     events = []
-    used = _param(c, "EVENT", "USED")
+    used = get_param(c, "EVENT", "USED")
     n_ev = int(used[0]) if used is not None and len(used) else 0
     if n_ev:
-        ev_labels = _strings(_param(c, "EVENT", "LABELS", []))
-        ev_ctx = _strings(_param(c, "EVENT", "CONTEXTS", []))
-        times = np.asarray(_param(c, "EVENT", "TIMES", np.zeros((2, 0))), dtype=float).reshape(2, -1)
+        ev_labels = as_strings(get_param(c, "EVENT", "LABELS", []))
+        ev_ctx = as_strings(get_param(c, "EVENT", "CONTEXTS", []))
+        times = np.asarray(get_param(c, "EVENT", "TIMES", np.zeros((2, 0))), dtype=float).reshape(2, -1)
         for k in range(min(n_ev, times.shape[1])):
             events.append(
                 Event(
@@ -214,7 +214,7 @@ def _trial_from_ezc3d(c, path, units) -> Trial:
             )
 
     up = None  # the lab's vertical, as the file's 3D viewer settings give it ("+Z" in Vicon files)
-    ys = _strings(_param(c, "POINT", "Y_SCREEN", []))
+    ys = as_strings(get_param(c, "POINT", "Y_SCREEN", []))
     if ys and ys[0].strip().upper() in ("+X", "+Y", "+Z", "-X", "-Y", "-Z"):
         up = ys[0].strip()[1].lower()
 
@@ -223,7 +223,7 @@ def _trial_from_ezc3d(c, path, units) -> Trial:
         rate=rate,
         units=file_units,
         up=up,
-        first_frame=_first_frame(c),
+        first_frame=read_first_frame(c),
         subject=subject,
         outputs=outputs,
         events=events,

@@ -17,12 +17,12 @@ from ..errors import DataError
 from ..trial import Trial, normalize_units, unit_scale
 from .safe import atomic_output
 from .c3d_check import check_c3d
-from .c3d_read import _first_frame, _param, _prefixes, _strings, _strip, _trial_from_ezc3d, _unique, point_labels
+from .c3d_read import read_first_frame, get_param, label_prefixes, as_strings, strip_prefix, trial_from_ezc3d, unique_names, point_labels
 
 # --------------------------------------------------------------------------- writing
 
 
-def _set_param(c, group, name, value, description=""):
+def set_param(c, group, name, value, description=""):
     """Add or replace a parameter with the right C3D type (int lists stay int16)."""
     from ezc3d import ezc3d as core
 
@@ -43,10 +43,10 @@ def _set_param(c, group, name, value, description=""):
             p.set(core.VecDouble(arr.reshape(-1).tolist()))
         else:
             p.set(core.VecDouble(arr.reshape(-1, order="F").tolist()), core.VecUInt(list(arr.shape)))
-    c._storage["parameters"].add_parameter(group, p)
+    c["parameters"].add_parameter(group, p)
 
 
-def _ezc3d_from_points(
+def ezc3d_from_points(
     points: dict,
     rate: float,
     units: str,
@@ -82,23 +82,23 @@ def _ezc3d_from_points(
         c["parameters"]["POINT"]["DESCRIPTIONS"]["value"] = tuple(descriptions.get(n, "") for n in names)
     c["data"]["points"] = data
     c["header"]["points"]["first_frame"] = max(int(first_frame) - 1, 0)
-    _set_param(c, "POINT", "UNITS", [units])
-    _set_param(c, "POINT", "ANGLE_UNITS", ["deg"])
+    set_param(c, "POINT", "UNITS", [units])
+    set_param(c, "POINT", "ANGLE_UNITS", ["deg"])
     if angle_labels:
-        _set_param(c, "POINT", "ANGLES", [prefix + n for n in angle_labels])
-        _set_param(c, "POINT", "TYPE_GROUPS", ["ANGLES", "ANGLE"])
+        set_param(c, "POINT", "ANGLES", [prefix + n for n in angle_labels])
+        set_param(c, "POINT", "TYPE_GROUPS", ["ANGLES", "ANGLE"])
     ff = max(int(first_frame), 1)
     last = ff + max(n_frames, 1) - 1
-    _set_param(c, "TRIAL", "ACTUAL_START_FIELD", [ff % 65536, ff // 65536])
-    _set_param(c, "TRIAL", "ACTUAL_END_FIELD", [last % 65536, last // 65536])
-    _set_param(c, "TRIAL", "CAMERA_RATE", [float(rate)])
+    set_param(c, "TRIAL", "ACTUAL_START_FIELD", [ff % 65536, ff // 65536])
+    set_param(c, "TRIAL", "ACTUAL_END_FIELD", [last % 65536, last // 65536])
+    set_param(c, "TRIAL", "CAMERA_RATE", [float(rate)])
     if prefix:
-        _set_param(c, "SUBJECTS", "USES_PREFIXES", [1])
-        _set_param(c, "SUBJECTS", "USED", [1])
-        _set_param(c, "SUBJECTS", "NAMES", [prefix.rstrip(":")])
-        _set_param(c, "SUBJECTS", "LABEL_PREFIXES", [prefix])
+        set_param(c, "SUBJECTS", "USES_PREFIXES", [1])
+        set_param(c, "SUBJECTS", "USED", [1])
+        set_param(c, "SUBJECTS", "NAMES", [prefix.rstrip(":")])
+        set_param(c, "SUBJECTS", "LABEL_PREFIXES", [prefix])
     for k, v in (subject or {}).items():
-        _set_param(c, "PROCESSING", str(k), [float(v)])
+        set_param(c, "PROCESSING", str(k), [float(v)])
     _set_events(c, events, prefix)
     return c
 
@@ -109,18 +109,18 @@ def _set_events(c, events, prefix=""):
     if events:
         t = np.array([e.time for e in events], dtype=float)
         minutes = np.floor(t / 60.0)
-        _set_param(c, "EVENT", "USED", [len(events)])
-        _set_param(c, "EVENT", "TIMES", np.vstack([minutes, t - 60.0 * minutes]))
-        _set_param(c, "EVENT", "LABELS", [e.label or " " for e in events])
-        _set_param(c, "EVENT", "CONTEXTS", [e.context or " " for e in events])
-        _set_param(c, "EVENT", "DESCRIPTIONS", [" " for _ in events])
-        _set_param(c, "EVENT", "SUBJECTS", [prefix.rstrip(":") or " " for _ in events])
-        _set_param(c, "EVENT", "ICON_IDS", [0 for _ in events])
-        _set_param(c, "EVENT", "GENERIC_FLAGS", [0 for _ in events])
+        set_param(c, "EVENT", "USED", [len(events)])
+        set_param(c, "EVENT", "TIMES", np.vstack([minutes, t - 60.0 * minutes]))
+        set_param(c, "EVENT", "LABELS", [e.label or " " for e in events])
+        set_param(c, "EVENT", "CONTEXTS", [e.context or " " for e in events])
+        set_param(c, "EVENT", "DESCRIPTIONS", [" " for _ in events])
+        set_param(c, "EVENT", "SUBJECTS", [prefix.rstrip(":") or " " for _ in events])
+        set_param(c, "EVENT", "ICON_IDS", [0 for _ in events])
+        set_param(c, "EVENT", "GENERIC_FLAGS", [0 for _ in events])
 
 
-def _write_ezc3d(c, path, inputs=()):
-    scale = _param(c, "POINT", "SCALE")
+def write_ezc3d(c, path, inputs=()):
+    scale = get_param(c, "POINT", "SCALE")
     scale = -abs(float(scale[0])) if scale is not None and len(scale) and float(scale[0]) else -1.0
     c["parameters"]["POINT"]["SCALE"]["value"] = np.array([scale])  # the data are written as floats
     with atomic_output(path, inputs=inputs, suffix=".c3d") as tmp:
@@ -158,7 +158,7 @@ def write_trial(trial: Trial, path, inputs=()) -> None:
     if clash:
         raise DataError(f"{path}: names used both as marker and output: {', '.join(clash)}")
     points.update(trial.outputs)
-    c = _ezc3d_from_points(
+    c = ezc3d_from_points(
         points,
         trial.rate,
         trial.units,
@@ -169,7 +169,7 @@ def write_trial(trial: Trial, path, inputs=()) -> None:
         prefix=trial.prefix,
     )
     ins = list(inputs) + ([trial.source] if trial.source else [])
-    _write_ezc3d(c, path, ins)
+    write_ezc3d(c, path, ins)
 
 
 def axis_points(name: str, p: np.ndarray, R: np.ndarray, axis_length: float) -> dict:
@@ -246,27 +246,11 @@ def angle_sources(result):
 
     Joints first (their ``joint`` lines), then the named ``angles`` outputs.
     """
-    out = []
-    for j in getattr(result, "joints", None) or []:
-        name, parent, seq = _joint_fields(j)
-        out.append((name, parent, seq))
-    script = getattr(result, "script", None)
-    for decl in getattr(script, "angle_outputs", None) or []:
-        name = getattr(decl, "name", None) or (decl[0] if isinstance(decl, (tuple, list)) else str(decl))
-        if any(name == o[0] for o in out):
-            continue
-        parent = getattr(decl, "proximal", None) or getattr(decl, "parent", None)
-        seq = getattr(decl, "sequence", None) or getattr(decl, "seq", "")
-        out.append((name, parent, seq))
+    out = [(j.name, j.parent, j.sequence) for j in getattr(result, "joints", None) or []]
+    for a in getattr(getattr(result, "script", None), "angle_outputs", None) or []:
+        if all(a.name != o[0] for o in out):
+            out.append((a.name, a.proximal, a.sequence))
     return out
-
-
-def _joint_fields(j):
-    name = getattr(j, "name", None) or getattr(j, "child", None)
-    if name is None:
-        name, parent, seq = (tuple(j) + (None, "ZXY"))[:3]
-        return name, parent, seq or "ZXY"
-    return name, getattr(j, "parent", None), getattr(j, "sequence", None) or "ZXY"
 
 
 def result_units(result) -> str:
@@ -320,7 +304,7 @@ def write_c3d(result, path, axis_length: float | None = None, inputs=()) -> None
         base, why = _source_c3d(src, trial_in)
         if base is not None:
             c = _carry_over(base, result, trial_in, axis_length)
-            _write_ezc3d(c, path, ins)
+            write_ezc3d(c, path, ins)
             return
         import warnings
 
@@ -345,11 +329,11 @@ def _source_c3d(src, trial):
         return None, str(exc)
     except Exception as exc:
         return None, f"ezc3d could not read it: {exc}"
-    rate = _param(c, "POINT", "RATE")
+    rate = get_param(c, "POINT", "RATE")
     rate = float(rate[0]) if rate is not None and len(rate) else float(c["header"]["points"]["frame_rate"])
     if not math.isclose(rate, trial.rate, rel_tol=1e-9):
         return None, f"the trial is at {trial.rate:g} Hz, the file at {rate:g} Hz"
-    first = _first_frame(c)
+    first = read_first_frame(c)
     n = c["data"]["points"].shape[2]
     k = trial.first_frame - first
     F = trial.n_frames
@@ -387,13 +371,13 @@ def _set_words(c, group, name, value):
     if p is not None and p.get("type") in (1, 2):
         p["value"] = np.array(words, dtype=int)
     else:
-        _set_param(c, group, name, words)
+        set_param(c, group, name, words)
 
 
 def _file_point_names(c, labels):
     """Trial names of an ezc3d object's points, in their order (as :func:`read_c3d` gives them)."""
-    prefixes = _prefixes(c, labels)
-    return _unique([_strip(s, prefixes) for s in labels]), prefixes
+    prefixes = label_prefixes(c, labels)
+    return unique_names([strip_prefix(s, prefixes) for s in labels]), prefixes
 
 
 def _carry_over(c, result, trial_in, axis_length):
@@ -406,7 +390,7 @@ def _carry_over(c, result, trial_in, axis_length):
     labels += [""] * (n_orig - len(labels))
     names, prefixes = _file_point_names(c, labels)
     prefix = prefixes[0] if prefixes else ""
-    in_file = _trial_from_ezc3d(c, "<source>", None)
+    in_file = trial_from_ezc3d(c, "<source>", None)
     file_units = in_file.units
     if "meta_points" not in data:
         data["meta_points"] = {}
@@ -474,32 +458,32 @@ def _carry_over(c, result, trial_in, axis_length):
     meta["camera_masks"] = out_masks
 
     all_labels = labels + [prefix + name for name, _ in new]
-    old_desc = _strings(_param(c, "POINT", "DESCRIPTIONS", []))
+    old_desc = as_strings(get_param(c, "POINT", "DESCRIPTIONS", []))
     k = 2
     while f"DESCRIPTIONS{k}" in P:
-        old_desc += _strings(P[f"DESCRIPTIONS{k}"]["value"])
+        old_desc += as_strings(P[f"DESCRIPTIONS{k}"]["value"])
         k += 1
     for key in [key for key in P if re.fullmatch(r"(LABELS|DESCRIPTIONS)\d+", key)]:
         del P[key]
     P["LABELS"]["value"] = list(all_labels)
     if n <= 255:
         old_desc = (old_desc + [""] * n_orig)[:n_orig]
-        _set_param(c, "POINT", "DESCRIPTIONS", old_desc + new_desc)
+        set_param(c, "POINT", "DESCRIPTIONS", old_desc + new_desc)
     else:
         # ezc3d 1.7 writes a broken file when more than 255 points have descriptions
         P.pop("DESCRIPTIONS", None)
 
     if new_angles:
-        old = [a for a in _strings(_param(c, "POINT", "ANGLES", [])) if a.strip()]
-        _set_param(c, "POINT", "ANGLES", old + [prefix + a for a in new_angles])
+        old = [a for a in as_strings(get_param(c, "POINT", "ANGLES", [])) if a.strip()]
+        set_param(c, "POINT", "ANGLES", old + [prefix + a for a in new_angles])
         if "TYPE_GROUPS" not in P:
-            _set_param(c, "POINT", "TYPE_GROUPS", ["ANGLES", "ANGLE"])
+            set_param(c, "POINT", "TYPE_GROUPS", ["ANGLES", "ANGLE"])
         if "ANGLE_UNITS" not in P:
-            _set_param(c, "POINT", "ANGLE_UNITS", ["deg"])
+            set_param(c, "POINT", "ANGLE_UNITS", ["deg"])
 
     for key, v in trial_in.subject.items():
         if key not in in_file.subject or not math.isclose(in_file.subject[key], v, rel_tol=1e-6):
-            _set_param(c, "PROCESSING", str(key), [float(v)])
+            set_param(c, "PROCESSING", str(key), [float(v)])
     if _event_keys(trial_in.events) != _event_keys(in_file.events):
         if "EVENT" in c["parameters"]:
             ev = c["parameters"]["EVENT"]
@@ -539,7 +523,7 @@ def _write_c3d_from_trial(result, path, axis_length, ins) -> None:
         points.setdefault(k, v)
     for k, v in angles.items():
         angle_labels.append(add(k, v, "_angles"))
-    c = _ezc3d_from_points(
+    c = ezc3d_from_points(
         points,
         trial.rate,
         units,
@@ -550,4 +534,4 @@ def _write_c3d_from_trial(result, path, axis_length, ins) -> None:
         events=trial.events,
         prefix="",
     )
-    _write_ezc3d(c, path, ins)
+    write_ezc3d(c, path, ins)

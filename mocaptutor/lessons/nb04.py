@@ -50,11 +50,11 @@ def draw_leg_plane(fig, trial, frame=0, markers=LEG_MARKERS, color="#f0a030", al
     """
     from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 
-    from ..widgets.static import _lab_to_mpl
+    from ..widgets.static import lab_to_mpl
 
     ax = fig.axes[0]
     pts = np.array([trial.markers[m][frame] for m in markers], dtype=float)
-    tri = _lab_to_mpl(pts)
+    tri = lab_to_mpl(pts)
     ax.add_collection3d(Poly3DCollection([tri], facecolors=color, edgecolors=color, alpha=alpha))
     return fig
 

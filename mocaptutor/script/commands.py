@@ -11,6 +11,7 @@ from dataclasses import dataclass, field
 
 from ..errors import ScriptError
 from ..frames import Axis
+from ..skeleton import Joint  # noqa: F401  (a script's joint lines are skeleton joints)
 from .expr import Expr, ExprError
 
 
@@ -174,17 +175,6 @@ class Param:
     expr: Expr
     line: int
     column: int
-
-
-@dataclass
-class Joint:
-    """``joint CHILD [PARENT] [SEQUENCE]``: one link of the skeleton for phase 2."""
-
-    name: str
-    parent: str | None
-    sequence: str = "ZXY"
-    line: int = 0
-    column: int = 0
 
 
 @dataclass

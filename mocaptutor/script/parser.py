@@ -470,7 +470,7 @@ class _Parser:
             raise self.err(f"joint {name!r} is declared twice", n, rest[0].col)
         if parent == name:
             raise self.err(f"joint {name!r} cannot be its own parent", n, rest[1].col)
-        self.script.joints.append(Joint(name, parent, seq, n, rest[0].col))
+        self.script.joints.append(Joint(name, parent, seq, line=n, column=rest[0].col))
 
     def _decl_angles(self, args, n, head):
         pos, opts = self._split_options(args, ("sign", "order", "offset"), n)

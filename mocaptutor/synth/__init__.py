@@ -18,11 +18,11 @@ Modules: :mod:`.body` (skeleton, forward kinematics), :mod:`.motions`,
 from .body import DEFAULT_DIMENSIONS, Body, Joint, Pose, forward_kinematics, local_angles
 from .markers import MARKER_OFFSETS, Cluster, MarkerDef, clusters, corrupt, marker_set
 from .motions import DEFAULT_SECONDS, LIMITS, MOTIONS
-from .perform import Performance, Truth, TruthJoint, load, perform, save, true_params
+from .perform import Performance, Truth, load, perform, save, true_params
 
 __all__ = [
     "Body", "Joint", "Pose", "DEFAULT_DIMENSIONS", "forward_kinematics", "local_angles",
     "MarkerDef", "Cluster", "MARKER_OFFSETS", "marker_set", "clusters", "corrupt",
     "MOTIONS", "DEFAULT_SECONDS", "LIMITS",
-    "perform", "Performance", "Truth", "TruthJoint", "true_params", "save", "load",
+    "perform", "Performance", "Truth", "true_params", "save", "load",
 ]

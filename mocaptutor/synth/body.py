@@ -48,6 +48,8 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 from scipy.spatial.transform import Rotation
 
+from ..skeleton import Joint
+
 __all__ = ["Joint", "Body", "DEFAULT_DIMENSIONS", "forward_kinematics", "Pose"]
 
 #: Default dimensions of the performer, inches. The first three are the chapter's (13.5.2, 13.5.4).
@@ -67,60 +69,32 @@ DEFAULT_DIMENSIONS = {
 }
 
 
-@dataclass(frozen=True)
-class Joint:
-    """One joint of the skeleton.
-
-    Attributes
-    ----------
-    name : str
-        Lower-case joint name as scripts use it (``'rknee'``).
-    parent : str or None
-        None for the root.
-    offset : tuple of 3 float
-        Position of the joint in the parent's frame, relative to the parent joint (inches).
-    sequence : str
-        Euler sequence of the joint's angles (scipy convention).
-    end : bool
-        End effector: no rotation of its own, its frame is the parent's.
-    segment : str
-        What the joint's frame stands for (``'right shank'``).
-    """
-
-    name: str
-    parent: str | None
-    offset: tuple = (0.0, 0.0, 0.0)
-    sequence: str = "ZXY"
-    end: bool = False
-    segment: str = ""
-
-
 def _skeleton(d: dict, sequence: str) -> list:
     J = Joint
     s = sequence
-    joints = [J("root", None, (0.0, 0.0, 0.0), s, False, "pelvis")]
+    joints = [J("root", None, s, (0.0, 0.0, 0.0), False, "pelvis")]
     for side, sx in (("r", 1.0), ("l", -1.0)):
         name = "right" if side == "r" else "left"
         joints += [
-            J(f"{side}hips", "root", (sx * d["hip_width"], 0.0, 0.0), s, False, f"{name} thigh"),
-            J(f"{side}knee", f"{side}hips", (0.0, -d["thigh"], 0.0), s, False, f"{name} shank"),
-            J(f"{side}ankle", f"{side}knee", (0.0, -d["shin"], 0.0), s, False, f"{name} foot"),
-            J(f"{side}toe", f"{side}ankle", (0.0, 0.0, -d["foot"]), s, True, f"{name} toes"),
+            J(f"{side}hips", "root", s, (sx * d["hip_width"], 0.0, 0.0), False, f"{name} thigh"),
+            J(f"{side}knee", f"{side}hips", s, (0.0, -d["thigh"], 0.0), False, f"{name} shank"),
+            J(f"{side}ankle", f"{side}knee", s, (0.0, -d["shin"], 0.0), False, f"{name} foot"),
+            J(f"{side}toe", f"{side}ankle", s, (0.0, 0.0, -d["foot"]), True, f"{name} toes"),
         ]
     joints += [
-        J("spine", "root", (0.0, d["lumbar"], 0.0), s, False, "thorax"),
-        J("neck", "spine", (0.0, d["torso"], 0.0), s, False, "head"),
-        J("headtop", "neck", (0.0, d["head"], 0.0), s, True, "top of head"),
+        J("spine", "root", s, (0.0, d["lumbar"], 0.0), False, "thorax"),
+        J("neck", "spine", s, (0.0, d["torso"], 0.0), False, "head"),
+        J("headtop", "neck", s, (0.0, d["head"], 0.0), True, "top of head"),
     ]
     for side, sx in (("r", 1.0), ("l", -1.0)):
         name = "right" if side == "r" else "left"
         joints += [
-            J(f"{side}shoulder", "spine", (sx * d["shoulder_width"], d["shoulder_height"], 0.0), s,
+            J(f"{side}shoulder", "spine", s, (sx * d["shoulder_width"], d["shoulder_height"], 0.0),
               False, f"{name} upper arm"),
-            J(f"{side}elbow", f"{side}shoulder", (0.0, -d["upper_arm"], 0.0), s, False,
+            J(f"{side}elbow", f"{side}shoulder", s, (0.0, -d["upper_arm"], 0.0), False,
               f"{name} forearm"),
-            J(f"{side}wrist", f"{side}elbow", (0.0, -d["forearm"], 0.0), s, False, f"{name} hand"),
-            J(f"{side}finger", f"{side}wrist", (0.0, -d["hand"], 0.0), s, True, f"{name} knuckles"),
+            J(f"{side}wrist", f"{side}elbow", s, (0.0, -d["forearm"], 0.0), False, f"{name} hand"),
+            J(f"{side}finger", f"{side}wrist", s, (0.0, -d["hand"], 0.0), True, f"{name} knuckles"),
         ]
     return joints
 

@@ -25,12 +25,13 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.spatial.transform import Rotation
 
+from ..skeleton import Joint
 from ..trial import Trial, normalize_units, unit_scale
 from .body import Body, Pose, forward_kinematics, local_angles
 from .markers import MARKER_OFFSETS, corrupt, marker_positions, marker_set
 from .motions import DEFAULT_SECONDS, make_pose
 
-__all__ = ["TruthJoint", "Truth", "Performance", "perform", "true_params", "save", "load",
+__all__ = ["Truth", "Performance", "perform", "true_params", "save", "load",
            "JOINT_SUFFIX", "ANGLE_SUFFIX"]
 
 #: Point label suffix of a true joint position in a C3D file (``rkneeJC``).
@@ -39,16 +40,6 @@ JOINT_SUFFIX = "JC"
 ANGLE_SUFFIX = "Angles"
 #: Mis-placement used when a marker is only named: 20 mm forward in its segment's frame.
 DEFAULT_MISPLACEMENT_MM = (0.0, 0.0, -20.0)
-
-
-@dataclass(frozen=True)
-class TruthJoint:
-    """A joint of the true skeleton: ``name``, ``parent`` (None for the root), Euler ``sequence``."""
-
-    name: str
-    parent: str | None
-    sequence: str = "ZXY"
-    end: bool = False
 
 
 def true_params(body: Body, offsets: dict | None = None) -> dict:
@@ -72,7 +63,7 @@ class Truth:
 
     Attributes
     ----------
-    joints : list of TruthJoint
+    joints : list of Joint
         Parents before children.
     params : dict of str to float
         Right script parameter values (lengths in inches, whatever ``units`` is).
@@ -105,7 +96,7 @@ class Truth:
     def n_frames(self) -> int:
         return next(iter(self.positions.values())).shape[0]
 
-    def joint(self, name: str) -> TruthJoint:
+    def joint(self, name: str) -> Joint:
         for j in self.joints:
             if j.name == name:
                 return j
@@ -257,7 +248,7 @@ def perform(motion: str = "walk", seconds: float | None = None, rate: float = 12
     s = unit_scale("in", units)
     trial = Trial.from_arrays({k: v * s for k, v in noisy.items()}, rate=rate, units=units)
     truth = Truth(
-        joints=[TruthJoint(j.name, j.parent, j.sequence, j.end) for j in body.joints],
+        joints=[Joint(j.name, j.parent, j.sequence, end=j.end) for j in body.joints],
         params=true_params(body),
         units="in",
         rate=float(rate),
@@ -327,19 +318,19 @@ def save(perf: Performance, path) -> None:
     clash = set(trial.markers) & (set(joint_labels) | set(angle_labels))
     if clash:
         raise ValueError(f"marker names clash with truth labels: {sorted(clash)}")
-    c = io._ezc3d_from_points(points, trial.rate, "mm", trial.first_frame, angle_labels=angle_labels,
+    c = io.ezc3d_from_points(points, trial.rate, "mm", trial.first_frame, angle_labels=angle_labels,
                               descriptions=descriptions)
     names = list(truth.params)
-    io._set_param(c, _GROUP, "JOINTS", [j.name for j in truth.joints])
-    io._set_param(c, _GROUP, "PARENTS", [j.parent or " " for j in truth.joints])
-    io._set_param(c, _GROUP, "SEQUENCES", [j.sequence for j in truth.joints])
-    io._set_param(c, _GROUP, "ENDS", [int(j.end) for j in truth.joints])
-    io._set_param(c, _GROUP, "JOINT_POINTS", joint_labels)
-    io._set_param(c, _GROUP, "PARAM_NAMES", names)
-    io._set_param(c, _GROUP, "PARAM_VALUES", [float(truth.params[k]) for k in names])
-    io._set_param(c, _GROUP, "PARAMS_JSON", _chunks(json.dumps(truth.params, sort_keys=True)))
-    io._set_param(c, _GROUP, "SETTINGS", _chunks(json.dumps(perf.settings, sort_keys=True)))
-    io._write_ezc3d(c, path)
+    io.set_param(c, _GROUP, "JOINTS", [j.name for j in truth.joints])
+    io.set_param(c, _GROUP, "PARENTS", [j.parent or " " for j in truth.joints])
+    io.set_param(c, _GROUP, "SEQUENCES", [j.sequence for j in truth.joints])
+    io.set_param(c, _GROUP, "ENDS", [int(j.end) for j in truth.joints])
+    io.set_param(c, _GROUP, "JOINT_POINTS", joint_labels)
+    io.set_param(c, _GROUP, "PARAM_NAMES", names)
+    io.set_param(c, _GROUP, "PARAM_VALUES", [float(truth.params[k]) for k in names])
+    io.set_param(c, _GROUP, "PARAMS_JSON", _chunks(json.dumps(truth.params, sort_keys=True)))
+    io.set_param(c, _GROUP, "SETTINGS", _chunks(json.dumps(perf.settings, sort_keys=True)))
+    io.write_ezc3d(c, path)
 
 
 def load(path, units: str = "in") -> Performance:
@@ -376,7 +367,7 @@ def load(path, units: str = "in") -> Performance:
     parents = [p or None for p in strings("PARENTS")]
     seqs = strings("SEQUENCES")
     ends = [bool(int(e)) for e in np.asarray(grp["ENDS"]["value"]).reshape(-1)]
-    joints = [TruthJoint(n, p, s, e) for n, p, s, e in zip(names, parents, seqs, ends)]
+    joints = [Joint(n, p, s, end=e) for n, p, s, e in zip(names, parents, seqs, ends)]
     pnames = strings("PARAM_NAMES")
     pvals = np.asarray(grp["PARAM_VALUES"]["value"], dtype=float).reshape(-1)
     params = dict(zip(pnames, (float(v) for v in pvals)))

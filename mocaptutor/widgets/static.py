@@ -60,7 +60,7 @@ def as_data(obj) -> MotionData:
     return MotionData.from_result(obj)
 
 
-def _lab_to_mpl(p):
+def lab_to_mpl(p):
     """Chapter axes (X right, Y up, Z back) -> matplotlib 3D axes (x, y, z) = (X, -Z, Y)."""
     p = np.asarray(p, dtype=float)
     return np.stack([p[..., 0], -p[..., 2], p[..., 1]], axis=-1)
@@ -103,10 +103,10 @@ def plot_frame(data, frame=0, ax=None, tripod_size=None, labels=True, title=None
     centre = d.frame_centre(i) if d.n_frames else np.zeros(3)
 
     if d.real:
-        pts = _lab_to_mpl(np.stack([a[i] for a in d.real.values()]))
+        pts = lab_to_mpl(np.stack([a[i] for a in d.real.values()]))
         ax.scatter(pts[:, 0], pts[:, 1], pts[:, 2], s=12, c="#303030", depthshade=False)
     for child, parent in d.bones:
-        a = _lab_to_mpl(np.stack([d.point(parent)[i], d.point(child)[i]]))
+        a = lab_to_mpl(np.stack([d.point(parent)[i], d.point(child)[i]]))
         ax.plot(a[:, 0], a[:, 1], a[:, 2], color="#8a8a8a", lw=2.5)
     for name in d.names:
         p = d.positions[name][i]
@@ -117,10 +117,10 @@ def plot_frame(data, frame=0, ax=None, tripod_size=None, labels=True, title=None
             end = p + s * r[:, k]
             if not np.all(np.isfinite(end)):
                 continue
-            seg = _lab_to_mpl(np.stack([p, end]))
+            seg = lab_to_mpl(np.stack([p, end]))
             ax.plot(seg[:, 0], seg[:, 1], seg[:, 2], color=AXIS_COLOURS[k], lw=2)
         if labels:
-            q = _lab_to_mpl(p)
+            q = lab_to_mpl(p)
             ax.text(q[0], q[1], q[2] + 0.03 * size, name, fontsize=7, color="#1f3f8f")
     # floor grid in the X-Z plane at the lowest marker
     half = 0.6 * size
@@ -130,9 +130,9 @@ def plot_frame(data, frame=0, ax=None, tripod_size=None, labels=True, title=None
                               [centre[0] + v, floor, centre[2] + half]]),
                     np.array([[centre[0] - half, floor, centre[2] + v],
                               [centre[0] + half, floor, centre[2] + v]])):
-            m = _lab_to_mpl(seg)
+            m = lab_to_mpl(seg)
             ax.plot(m[:, 0], m[:, 1], m[:, 2], color="#d0d0d0", lw=0.6)
-    c = _lab_to_mpl(centre)
+    c = lab_to_mpl(centre)
     ax.set_xlim(c[0] - half, c[0] + half)
     ax.set_ylim(c[1] - half, c[1] + half)
     ax.set_zlim(floor, floor + 2 * half)
