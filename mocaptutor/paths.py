@@ -38,6 +38,14 @@ def script_path(name: str) -> Path:
     return p
 
 
+def notebook_path(name: str) -> Path:
+    """A lesson notebook beside ``data/``, by name with or without ``.ipynb`` (``'04_the_knee'``)."""
+    p = data_dir().parent / "notebooks" / (name if name.endswith(".ipynb") else name + ".ipynb")
+    if not p.is_file():
+        raise DataError(f"{p}: no such notebook")
+    return p
+
+
 def real_path(*parts: str) -> Path:
     """A file under ``data/real/`` (``real_path('btk_pig_lowerbody', 'PiG_Motion3_FF.c3d')``)."""
     p = data_dir().joinpath("real", *parts)

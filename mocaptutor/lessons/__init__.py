@@ -6,11 +6,17 @@ A notebook ends with an exercise cell (``answer = None``) and a check cell, e.g.
 the answer is right. ``None`` (not answered yet) gives a hint.
 
 The lesson modules only arrange data for a lesson and check answers; every computation
-is a call into the library.
+is a call into the library. A script a notebook shows exists once, in the notebook: its
+lesson module reads it from there (:func:`notebook_script`), so the two cannot drift apart.
 """
 from __future__ import annotations
 
-__all__ = ["Feedback", "correct", "wrong", "hint", "joint_error", "check_offset"]
+import ast
+import functools
+import json
+
+__all__ = ["Feedback", "correct", "wrong", "hint", "joint_error", "check_offset", "notebook_script", "checker",
+           "number", "as_text", "as_dict"]
 
 
 class Feedback:
@@ -43,6 +49,67 @@ class Feedback:
         return f'<p style="color:{colour}">{html.escape(repr(self))}</p>'
 
 
+@functools.lru_cache(maxsize=None)
+def notebook_script(name: str) -> str:
+    """The script text notebook ``name`` shows: the first string with a ``position`` command
+    that one of its code cells assigns to a name (``text = \"\"\"...\"\"\"``)."""
+    from ..errors import DataError
+    from ..paths import notebook_path
+
+    path = notebook_path(name)
+    for cell in json.loads(path.read_text(encoding="utf-8"))["cells"]:
+        try:
+            body = ast.parse("".join(cell["source"])).body if cell["cell_type"] == "code" else []
+        except SyntaxError:
+            continue
+        for node in body:
+            value = getattr(node, "value", None) if isinstance(node, ast.Assign) else None
+            if isinstance(value, ast.Constant) and isinstance(value.value, str) and "position " in value.value:
+                return value.value
+    raise DataError(f"{path}: no cell assigns a script's text")
+
+
+def checker(read, hint_text: str, not_text: str):
+    """Make an exercise checker from a function of the answer as ``read`` reads it.
+
+    ``read`` (:func:`number`, :func:`as_text`, :func:`as_dict`, ...) gives the value or None.
+    The checker answers ``None`` (no answer yet) with ``hint_text`` and an answer ``read``
+    cannot read with ``not_text`` (``{answer}`` in it stands for the answer's repr).
+    """
+    def make(check):
+        @functools.wraps(check)
+        def checked(answer):
+            if answer is None:
+                return hint(hint_text)
+            value = read(answer)
+            if value is None:
+                return wrong(not_text.replace("{answer}", repr(answer)))
+            return check(value)
+        return checked
+    return make
+
+
+def as_text(answer):
+    """A string answer as it is, else None."""
+    return answer if isinstance(answer, str) else None
+
+
+def as_dict(answer):
+    """A dict answer as it is, else None."""
+    return answer if isinstance(answer, dict) else None
+
+
+def number(value):
+    """A student's answer as a finite float, or None."""
+    import math
+
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        return None
+    return v if math.isfinite(v) else None
+
+
 def correct(message: str) -> Feedback:
     return Feedback(True, message)
 
@@ -69,11 +136,11 @@ def check_offset(value, script: str, param: str, joint: str, what: str, hint_tex
     """
     import numpy as np
 
-    from .nb02 import _number, calibration, run_on_calibration
+    from .nb02 import calibration, run_on_calibration
 
     if value is None:
         return hint(hint_text)
-    v = _number(value)
+    v = number(value)
     if v is None:
         return wrong(f"{value!r} is not a length in inches.")
     err = float(np.nanmean(joint_error(run_on_calibration(script, **{param: v}), calibration().truth, joint)))

@@ -12,7 +12,7 @@ import numpy as np
 
 from .. import frames
 from ..widgets.data import MotionData
-from . import correct, hint, wrong
+from . import checker, correct, wrong
 
 __all__ = ["lab_tripod", "turning_tripod", "truth_data", "axis_vector", "check_forward",
            "check_turn"]
@@ -77,26 +77,20 @@ def _token(v) -> str:
     return "xyz"[i] + ("+" if v[i] > 0 else "-")
 
 
-def check_forward(answer):
+@checker(axis_vector, "answer with an axis token such as 'x+'; remember which way +Z points.",
+         "{answer} is not an axis token (x+ x- y+ y- z+ z-) or a 3-vector.")
+def check_forward(v):
     """Exercise 1: the signed lab axis the performer faces in the chapter's conventions."""
-    if answer is None:
-        return hint("answer with an axis token such as 'x+'; remember which way +Z points.")
-    v = axis_vector(answer)
-    if v is None:
-        return wrong(f"{answer!r} is not an axis token (x+ x- y+ y- z+ z-) or a 3-vector.")
     if np.allclose(v, [0.0, 0.0, -1.0], atol=1e-6):
         return correct("+Z points backwards, so the performer faces -Z (the feet point along -Z too).")
     return wrong(f"{_token(v)} points {_NAMES[_token(v)].split(' (')[0]}; "
                  "the chapter's +Z points backwards.")
 
 
-def check_turn(answer):
+@checker(axis_vector, "curl the fingers of your right hand about +x, thumb along +x: where does z go?",
+         "{answer} is not an axis token (x+ x- y+ y- z+ z-) or a 3-vector.")
+def check_turn(v):
     """Exercise 2: after ``rotate m x+ 90`` (m starting aligned with the lab), where does m's z axis point?"""
-    if answer is None:
-        return hint("curl the fingers of your right hand about +x, thumb along +x: where does z go?")
-    v = axis_vector(answer)
-    if v is None:
-        return wrong(f"{answer!r} is not an axis token (x+ x- y+ y- z+ z-) or a 3-vector.")
     z = frames.rotate(_LAB, frames.parse_axis("x+"), 90.0).orientation[0][:, 2]
     if np.allclose(v, z, atol=1e-6):
         return correct(f"z turns from back to {_token(z)} ({_NAMES[_token(z)]}); "

@@ -12,7 +12,7 @@ from .. import errors
 from ..runner import run
 from ..script import parse_script
 from ..trial import Trial
-from . import correct, hint, wrong
+from . import as_text, checker, correct, hint, wrong
 
 __all__ = ["tiny_trial", "check_third", "check_orientation_source"]
 
@@ -30,13 +30,11 @@ def _run(text: str):
     return run(parse_script("units in\n" + text, source="<answer>"), tiny_trial())
 
 
+@checker(as_text, "use `position` with a portion: `position NEW FROM TO PORTION` "
+         "(a portion may be an expression in parentheses).",
+         "answer with the command as a string, e.g. \"position ...\".")
 def check_third(command):
     """Exercise 1: one command (or a few lines) that puts a marker ``third`` one third of the way from A to B."""
-    if command is None:
-        return hint("use `position` with a portion: `position NEW FROM TO PORTION` "
-                    "(a portion may be an expression in parentheses).")
-    if not isinstance(command, str):
-        return wrong("answer with the command as a string, e.g. \"position ...\".")
     try:
         mine = _run(command)
     except errors.MocaptutorError as exc:

@@ -13,23 +13,13 @@ import numpy as np
 from ..runner import run
 from ..script import parse_script
 from ..synth import perform
-from . import correct, hint, wrong
+from . import checker, correct, notebook_script, number, wrong
 
 __all__ = ["ROOT_SCRIPT", "calibration", "run_on_calibration", "check_tilt",
            "check_untilted_angle"]
 
-#: The root, section 13.5.2, with its one parameter named.
-ROOT_SCRIPT = """\
-units in
-param root_tilt 45        # LBAK sits above the back direction (13.5.2)
-
-pass 1
-position root RHIP LHIP .5
-orient root RHIP x+ LBAK z+
-rotate root x+ root_tilt
-
-joint root
-"""
+#: The script, as notebook 02_the_root shows it (the one copy).
+ROOT_SCRIPT = notebook_script("02_the_root")
 
 
 @lru_cache(maxsize=1)
@@ -43,27 +33,16 @@ def run_on_calibration(script_text: str, **params):
     return run(parse_script(script_text, source="<lesson>"), calibration().trial, params=params)
 
 
-def _number(value):
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        return None
-    return v if np.isfinite(v) else None
-
-
 def _root_x_angle(tilt: float) -> float:
     """Mean X angle (the middle of ZXY) of the root in the calibration pose, degrees."""
     return float(np.nanmean(run_on_calibration(ROOT_SCRIPT, root_tilt=tilt).angles("root")[:, 1]))
 
 
-def check_tilt(value):
+@checker(number, "in the calibration pose the performer stands like the skeleton's rest pose, "
+         "so every root angle should be 0: move the slider until X reads 0.",
+         "{answer} is not a number of degrees.")
+def check_tilt(v):
     """Exercise 1: the ``root_tilt`` that makes the root's angles zero in the calibration pose."""
-    if value is None:
-        return hint("in the calibration pose the performer stands like the skeleton's rest pose, "
-                    "so every root angle should be 0: move the slider until X reads 0.")
-    v = _number(value)
-    if v is None:
-        return wrong(f"{value!r} is not a number of degrees.")
     x = _root_x_angle(v)
     if abs(x) < 0.5:
         return correct(f"root_tilt = {v:g} puts the root's X angle at {round(x, 2) + 0.0:.2f} degrees; "
@@ -72,14 +51,11 @@ def check_tilt(value):
     return wrong(f"with root_tilt = {v:g} the root's X angle is {x:.1f} degrees ({side}).")
 
 
-def check_untilted_angle(value):
+@checker(number, "run the script with params={'root_tilt': 0} (or drag the slider to 0) "
+         "and read the root's X angle; think about its sign too.",
+         "{answer} is not a number of degrees.")
+def check_untilted_angle(v):
     """Exercise 2: the root's X angle (degrees) in the calibration pose when ``root_tilt`` is 0."""
-    if value is None:
-        return hint("run the script with params={'root_tilt': 0} (or drag the slider to 0) "
-                    "and read the root's X angle; think about its sign too.")
-    v = _number(value)
-    if v is None:
-        return wrong(f"{value!r} is not a number of degrees.")
     x = _root_x_angle(0.0)
     if abs(v - x) < 2.0:
         return correct(f"about {x:.0f} degrees: without the rotate, z aims at LBAK (up and back) "

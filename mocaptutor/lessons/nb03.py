@@ -9,26 +9,12 @@ from __future__ import annotations
 import numpy as np
 
 from .nb02 import calibration, run_on_calibration
-from . import check_offset, correct, hint, joint_error, wrong
+from . import check_offset, correct, hint, joint_error, notebook_script, wrong
 
 __all__ = ["HIP_SCRIPT", "calibration", "hip_error", "check_hip_width", "check_move_frame"]
 
-#: The root and the right hip, section 13.5.2, with the 45 and the 6 named.
-HIP_SCRIPT = """\
-units in
-param root_tilt 45        # LBAK above the back direction
-param hip_width 6         # hip joint from the root along the root's x (13.5.2)
-
-pass 1
-position root RHIP LHIP .5
-orient root RHIP x+ LBAK z+
-rotate root x+ root_tilt
-position rhips root RHIP 0
-move rhips hip_width 0 0
-
-joint root
-joint rhips root
-"""
+#: The script, as notebook 03_the_hip shows it (the one copy).
+HIP_SCRIPT = notebook_script("03_the_hip")
 
 
 def hip_error(result, truth) -> np.ndarray:

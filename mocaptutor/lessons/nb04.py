@@ -12,32 +12,13 @@ import numpy as np
 
 from .nb02 import calibration, run_on_calibration
 from .nb00 import axis_vector
-from . import check_offset, correct, hint, joint_error, wrong
+from . import check_offset, checker, correct, joint_error, notebook_script, wrong
 
 __all__ = ["KNEE_SCRIPT", "calibration", "LEG_MARKERS", "draw_leg_plane", "knee_error", "check_knee_shift",
            "check_lateral_axis"]
 
-#: The root, the right hip and the right knee, section 13.5.2.
-KNEE_SCRIPT = """\
-units in
-param root_tilt 45
-param hip_width 6
-param knee_shift -2       # the knee joint from RKNE along the knee's x (13.5.2)
-
-pass 1
-position root RHIP LHIP .5
-orient root RHIP x+ LBAK z+
-rotate root x+ root_tilt
-position rhips root RHIP 0
-move rhips hip_width 0 0
-position rknee RKNE RANK 0
-orient rknee RANK Y- RHIP Z+
-move rknee knee_shift 0 0
-
-joint root
-joint rhips root
-joint rknee rhips
-"""
+#: The script, as notebook 04_the_knee shows it (the one copy).
+KNEE_SCRIPT = notebook_script("04_the_knee")
 
 #: The three markers whose plane stands in for the plane of the leg.
 LEG_MARKERS = ("RHIP", "RKNE", "RANK")
@@ -70,13 +51,10 @@ def check_knee_shift(value):
                         "the knee marker is on the outside of the knee; mind the sign.")
 
 
-def check_lateral_axis(answer):
+@checker(axis_vector, "answer with an axis token of rknee's own frame, e.g. 'z-'.",
+         "{answer} is not an axis token (x+ x- y+ y- z+ z-).")
+def check_lateral_axis(v):
     """Exercise 2: which signed axis of ``rknee`` points out of the leg plane to the performer's right?"""
-    if answer is None:
-        return hint("answer with an axis token of rknee's own frame, e.g. 'z-'.")
-    v = axis_vector(answer)
-    if v is None:
-        return wrong(f"{answer!r} is not an axis token (x+ x- y+ y- z+ z-).")
     r = run_on_calibration(KNEE_SCRIPT)
     right = r.orientation("root")[:, :, 0]                 # the pelvis's right, in the lab
     knee_axes = r.orientation("rknee") @ v                 # that axis of rknee, in the lab

@@ -5,36 +5,12 @@ import numpy as np
 
 from .. import errors
 from .nb02 import calibration, run_on_calibration
-from . import check_offset, correct, hint, joint_error, wrong
+from . import as_text, check_offset, checker, correct, joint_error, notebook_script, wrong
 
 __all__ = ["ANKLE_SCRIPT", "calibration", "ankle_error", "check_ankle_shift", "check_ankle_axis"]
 
-#: The first pass of the chapter's right leg (13.5.2), every number named.
-ANKLE_SCRIPT = """\
-units in
-param root_tilt 45
-param hip_width 6
-param knee_shift -2
-param ankle_shift -2      # the ankle joint from RANK along the ankle's x (13.5.2)
-
-pass 1
-position root RHIP LHIP .5
-orient root RHIP x+ LBAK z+
-rotate root x+ root_tilt
-position rhips root RHIP 0
-move rhips hip_width 0 0
-position rknee RKNE RANK 0
-orient rknee RANK Y- RHIP Z+
-move rknee knee_shift 0 0
-position rankle RANK RKNE 0
-orient rankle RKNE Y+ RHIP Z+
-move rankle ankle_shift 0 0
-
-joint root
-joint rhips root
-joint rknee rhips
-joint rankle rknee
-"""
+#: The script, as notebook 05_the_ankle shows it (the one copy).
+ANKLE_SCRIPT = notebook_script("05_the_ankle")
 
 
 def ankle_error(result, truth) -> np.ndarray:
@@ -48,12 +24,10 @@ def check_ankle_shift(value):
                         "like the knee: the ankle marker is on the outside of the ankle.")
 
 
+@checker(as_text, "answer with an axis token as a string; from the ankle, where is RKNE?",
+         "answer with an axis token as a string, e.g. 'x+'.")
 def check_ankle_axis(token):
     """Exercise 2: the token in ``orient rankle RKNE ?? RHIP Z+`` that gives rankle rknee's frame."""
-    if token is None:
-        return hint("answer with an axis token as a string; from the ankle, where is RKNE?")
-    if not isinstance(token, str):
-        return wrong("answer with an axis token as a string, e.g. 'x+'.")
     text = ANKLE_SCRIPT.replace("orient rankle RKNE Y+ RHIP Z+", f"orient rankle RKNE {token.strip()} RHIP Z+")
     try:
         r = run_on_calibration(text)

@@ -4,8 +4,9 @@ from __future__ import annotations
 from functools import lru_cache
 import numpy as np
 
+from ..angles import angle_difference
 from ..paths import script_path
-from . import correct, hint, wrong
+from . import checker, correct, number, wrong
 
 #: The chapter's knee line of pass 2, and the same line with the sign of Z the first pass uses.
 PASS2_KNEE = "orient rknee rankle Y- rhips Z-"
@@ -39,25 +40,14 @@ def with_zplus(script):
                            source=f"{script.source} (knee Z+)")
 
 
-def _number(value):
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        return None
-    return v if np.isfinite(v) else None
-
-
-def check_knee_y(answer):
+@checker(number, "read result.angles('rknee')[:, 2] (ZXY: the third number is about y).",
+         "{answer} is not a number of degrees.")
+def check_knee_y(v):
     """Exercise 1: the knee's y angle (degrees) after pass 2 of the chapter's script."""
-    if answer is None:
-        return hint("read result.angles('rknee')[:, 2] (ZXY: the third number is about y).")
-    v = _number(answer)
-    if v is None:
-        return wrong(f"{answer!r} is not a number of degrees.")
     import mocaptutor as mt
 
     y = float(np.median(mt.run(chapter_script(), walk().trial).angles("rknee")[:, 2]))
-    if abs(((v - y) + 180.0) % 360.0 - 180.0) < 5.0:
+    if abs(angle_difference(v, y)) < 5.0:
         return correct(f"about {y:.0f} degrees: Z- instead of Z+ turns the knee frame half a turn "
                        "about its own y axis, a difference of convention, not of motion.")
     return wrong("look at the third column of the knee's angles: the x axis flipped between passes.")
@@ -71,14 +61,11 @@ def pass1_range(joint="lknee") -> float:
     return float(np.nanmax(d) - np.nanmin(d))
 
 
-def check_thigh_range(answer):
+@checker(number, "run pass 1 only (passes='1') and look at bone_lengths()['lknee']: "
+         "its largest minus its smallest value.",
+         "{answer} is not a length.")
+def check_thigh_range(v):
     """Exercise 2: how much (inches, max - min) the left thigh's pass-1 length varies."""
-    if answer is None:
-        return hint("run pass 1 only (passes='1') and look at bone_lengths()['lknee']: "
-                    "its largest minus its smallest value.")
-    v = _number(answer)
-    if v is None:
-        return wrong(f"{answer!r} is not a length.")
     want = pass1_range("lknee")
     if abs(v - want) <= 0.02:
         return correct(f"{want:.2f} in of a 15 in bone: the markers slide on the skin. After pass 2 "

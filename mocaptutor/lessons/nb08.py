@@ -5,7 +5,7 @@ from functools import lru_cache
 import numpy as np
 
 from ..paths import script_path
-from . import correct, hint, wrong
+from . import as_text, checker, correct, hint, wrong
 
 
 @lru_cache(maxsize=1)
@@ -37,13 +37,11 @@ def spin(n=73, turns=2.0):
     return np.stack([np.full(n, 5.0), np.full(n, 10.0), np.linspace(0.0, 360.0 * turns, n)], axis=1)
 
 
+@checker(as_text, "compare matrix_from_euler('yxz', [a, b, c]) with matrix_from_euler(S, [c, b, a]) "
+         "for a few upper-case S.",
+         "give the sequence as a string of three letters, e.g. 'XYZ'.")
 def check_intrinsic(answer):
     """Exercise 1: the intrinsic sequence equal to extrinsic ``'yxz'`` with the angles reversed."""
-    if answer is None:
-        return hint("compare matrix_from_euler('yxz', [a, b, c]) with matrix_from_euler(S, [c, b, a]) "
-                    "for a few upper-case S.")
-    if not isinstance(answer, str):
-        return wrong("give the sequence as a string of three letters, e.g. 'XYZ'.")
     from mocaptutor.angles import SEQUENCES, matrix_from_euler
 
     if answer not in SEQUENCES:

@@ -4,8 +4,10 @@ from __future__ import annotations
 from functools import lru_cache
 import numpy as np
 
+from ..angles import angle_difference
+
 from ..paths import script_path
-from . import correct, hint, wrong
+from . import as_dict, checker, correct, hint, wrong
 
 #: The parameters the notebook starts off (the performer's values: 45, 2, 2, 6).
 START = {"root_tilt": 35.0, "knee_offset": 3.0, "ankle_offset": 1.2, "hip_width": 5.0}
@@ -46,18 +48,16 @@ def pose_error(params, joints=None) -> dict:
     r = mt.run(full_body(), cal.trial, params=dict(params))
     out = {}
     for j in joints or JOINTS:
-        d = (r.angles(j) - cal.truth.angles(j) + 180.0) % 360.0 - 180.0
+        d = angle_difference(r.angles(j), cal.truth.angles(j))
         out[j] = float(np.sqrt(np.mean(d ** 2)))
     return out
 
 
+@checker(as_dict, "drag the sliders until the solid lines sit on the dashed ones, then copy "
+         "them: answer = {k: ex.params[k] for k in lesson.START}.",
+         "give a dict, e.g. {'root_tilt': 40, 'knee_offset': 2.5, ...}.")
 def check_params(answer):
     """Exercise 1: values of the four started-off parameters that make the pose read its angles."""
-    if answer is None:
-        return hint("drag the sliders until the solid lines sit on the dashed ones, then copy "
-                    "them: answer = {k: ex.params[k] for k in lesson.START}.")
-    if not isinstance(answer, dict):
-        return wrong("give a dict, e.g. {'root_tilt': 40, 'knee_offset': 2.5, ...}.")
     missing = [k for k in START if k not in answer]
     if missing:
         return wrong(f"give a value for {', '.join(missing)} too.")

@@ -5,7 +5,7 @@ from functools import lru_cache
 import numpy as np
 
 from ..paths import real_path, script_path
-from . import correct, hint, wrong
+from . import checker, correct, hint, number, wrong
 
 #: The Vicon trials (BTKData, Plug-in Gait lower body, FlatFoot on): a walk and a standing trial.
 MOTION = ("btk_pig_lowerbody", "PiG_Motion3_FF.c3d")
@@ -45,16 +45,12 @@ def knee_rms(side) -> float:
     return float(np.sqrt(np.mean(d ** 2)))
 
 
-def check_knee_offset(answer):
+@checker(number, "half the knee width (motion.subject['RKneeWidth']) plus the marker radius "
+         "(14 mm markers).",
+         "{answer} is not a length in mm.")
+def check_knee_offset(v):
     """Exercise 1: the right knee offset (mm, marker centre to knee centre) from the subject's
     knee width and the marker diameter."""
-    if answer is None:
-        return hint("half the knee width (motion.subject['RKneeWidth']) plus the marker radius "
-                    "(14 mm markers).")
-    try:
-        v = float(answer)
-    except (TypeError, ValueError):
-        return wrong(f"{answer!r} is not a length in mm.")
     want = chapter_params()["rkneeoff"]
     if abs(v - want) < 0.5:
         return correct(f"{want:g} mm, the value measure_pig_static put into rkneeoff.")

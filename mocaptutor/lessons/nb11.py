@@ -4,8 +4,10 @@ from __future__ import annotations
 from functools import lru_cache
 import numpy as np
 
+from ..angles import angle_difference
+
 from ..paths import script_path
-from . import correct, hint, wrong
+from . import checker, correct, hint, number, wrong
 
 #: Joints shown in the locality and feed-forward tables.
 JOINTS = ["root", "rhips", "rknee", "rankle", "lhips", "lknee", "lankle", "spine", "rshoulder"]
@@ -48,7 +50,7 @@ def angle_change(a, b, joints=None) -> dict:
     """Largest absolute angle difference (degrees) per joint between two results."""
     out = {}
     for j in joints or JOINTS:
-        d = (a.angles(j) - b.angles(j) + 180.0) % 360.0 - 180.0
+        d = angle_difference(a.angles(j), b.angles(j))
         out[j] = float(np.nanmax(np.abs(d)))
     return out
 
@@ -94,15 +96,11 @@ def ankle_drop() -> float:
     return float(np.nanmin(w.truth.position("rankle")[:, 1]) - np.nanmin(r.position("rankle")[:, 1]))
 
 
-def check_ankle_drop(answer):
+@checker(number, "run with params=lesson.LONG_LEGS and compare the lowest y of rankle with the "
+         "truth's.",
+         "{answer} is not a length.")
+def check_ankle_drop(v):
     """Exercise 2: how many inches lower the ankle's lowest point is with both leg bones 1 in long."""
-    if answer is None:
-        return hint("run with params=lesson.LONG_LEGS and compare the lowest y of rankle with the "
-                    "truth's.")
-    try:
-        v = float(answer)
-    except (TypeError, ValueError):
-        return wrong(f"{answer!r} is not a length.")
     want = ankle_drop()
     if abs(v - want) <= 0.1:
         return correct(f"about {want:.2f} in: the two extra inches go straight into the floor, because "

@@ -8,6 +8,7 @@ no marker.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import ClassVar
 
 from ..errors import ScriptError
 from ..frames import Axis
@@ -34,13 +35,19 @@ class Command:
     def kind(self) -> str:
         return type(self).__name__.lower()
 
+    #: the fields that name the markers read (in argument order; the target only if its old
+    #: value is used), the fields that hold number arguments, and whether it may create its target
+    READS: ClassVar[tuple] = ("target",)
+    NUMBERS: ClassVar[tuple] = ()
+    CREATES: ClassVar[bool] = False
+
     def reads(self) -> list:
-        """Names of markers read (in argument order; the target only if its old value is used)."""
-        raise NotImplementedError
+        """Names of markers read, in argument order."""
+        return [getattr(self, f) for f in self.READS]
 
     def exprs(self) -> list:
         """Number arguments."""
-        return []
+        return [getattr(self, f) for f in self.NUMBERS]
 
     def applies(self, labels) -> bool:
         """Whether the command runs on a trial with these marker labels (``if=`` / ``unless=``)."""
@@ -48,7 +55,7 @@ class Command:
 
     def creates(self) -> bool:
         """Whether the command may create its target (else the target must already exist)."""
-        return False
+        return self.CREATES
 
     def param_names(self) -> set:
         out = set()
@@ -64,15 +71,9 @@ class Position(Command):
     m2: str = ""
     m3: str = ""
     t: Expr = None
-
-    def reads(self):
-        return [self.m2, self.m3]
-
-    def exprs(self):
-        return [self.t]
-
-    def creates(self):
-        return True
+    READS: ClassVar[tuple] = ("m2", "m3")
+    NUMBERS: ClassVar[tuple] = ("t",)
+    CREATES: ClassVar[bool] = True
 
 
 @dataclass
@@ -80,9 +81,6 @@ class Move(Command):
     """``move m x y z``: displace m along its own axes."""
 
     offset: tuple = ()
-
-    def reads(self):
-        return [self.target]
 
     def exprs(self):
         return list(self.offset)
@@ -102,10 +100,7 @@ class Orient(Command):
     form: str = "chapter-example"  # or "chapter-syntax" (orient m1 a1 m2 a2 m3)
 
     def reads(self):
-        r = [self.target, self.m2, self.m3]
-        if self.fallback:
-            r.append(self.fallback)
-        return r
+        return [self.target, self.m2, self.m3] + ([self.fallback] if self.fallback else [])
 
     def exprs(self):
         return [self.tol] if self.tol is not None else []
@@ -117,12 +112,7 @@ class Rotate(Command):
 
     axis: Axis = None
     degrees: Expr = None
-
-    def reads(self):
-        return [self.target]
-
-    def exprs(self):
-        return [self.degrees]
+    NUMBERS: ClassVar[tuple] = ("degrees",)
 
 
 @dataclass
@@ -130,12 +120,8 @@ class Copy(Command):
     """``copy m1 m2``: m1 gets m2's position and orientation."""
 
     source: str = ""
-
-    def reads(self):
-        return [self.source]
-
-    def creates(self):
-        return True
+    READS: ClassVar[tuple] = ("source",)
+    CREATES: ClassVar[bool] = True
 
 
 @dataclass
@@ -146,15 +132,9 @@ class Chord(Command):
     t: str = ""
     s: str = ""
     delta: Expr = None
-
-    def reads(self):
-        return [self.j, self.t, self.s]
-
-    def exprs(self):
-        return [self.delta]
-
-    def creates(self):
-        return True
+    READS: ClassVar[tuple] = ("j", "t", "s")
+    NUMBERS: ClassVar[tuple] = ("delta",)
+    CREATES: ClassVar[bool] = True
 
 
 MARKER_COMMANDS = {
