@@ -37,12 +37,19 @@ What is measured
    (copy, chord) and the primitives themselves are timed by calling
    :mod:`mocaptutor.frames` on arrays of the same shape. ``angles`` is
    :meth:`Result.angles` for every joint of the script.
+4. The PNG encoder of the angle plots: the slider of section 2 (``thigh``) with
+   :class:`mocaptutor.widgets.BandedPNG` (shipped) and with matplotlib's own
+   ways to make the PNG from the same rendered figure (Pillow, which
+   ``savefig`` uses, at its fastest level; ``matplotlib.image.imsave``;
+   ``Figure.savefig``, which also redraws the whole figure). The hand-written
+   encoder is kept only while these miss the plots goal.
 """
 from __future__ import annotations
 
 import argparse
 import contextlib
 import datetime as _dt
+import io
 import json
 import math
 import os
@@ -328,6 +335,63 @@ def slider(n_frames: int, changes: int, log=print) -> list:
     return rows
 
 
+def _png_pillow(fig):
+    from PIL import Image
+
+    out = io.BytesIO()
+    Image.fromarray(np.asarray(fig.canvas.buffer_rgba())[..., :3]).save(out, format="png", compress_level=1)
+    return out.getvalue()
+
+
+def _png_imsave(fig):
+    import matplotlib.image
+
+    out = io.BytesIO()
+    matplotlib.image.imsave(out, np.asarray(fig.canvas.buffer_rgba()), format="png")
+    return out.getvalue()
+
+
+def _png_savefig(fig):
+    out = io.BytesIO()
+    fig.savefig(out, format="png")
+    return out.getvalue()
+
+
+#: label -> how to make the plots' PNG from their figure (None: the shipped BandedPNG)
+PNG_ENCODERS = {"BandedPNG (shipped)": None, "Pillow, compress_level=1": _png_pillow,
+                "matplotlib.image.imsave": _png_imsave, "Figure.savefig (full redraw)": _png_savefig}
+
+
+def png_encoders(n_frames: int, changes: int, log=print) -> list:
+    """Plots latency of the ``thigh`` slider with each way of making the PNG (see section 4)."""
+    from mocaptutor.widgets import Explorer
+    from mocaptutor.widgets.plots import AnglePlots
+
+    perf = base_performance(n_frames)
+    script = load_script()
+    name, values = SLIDER_CASES[0]
+    shipped = AnglePlots._encode
+    rows = []
+    for label, encode in PNG_ENCODERS.items():
+        n = changes if encode is not _png_savefig else max(2, changes // 10)
+        log(f"  plots with {label}, {n} changes ...")
+        if encode is not None:
+            AnglePlots._encode = lambda self, encode=encode: encode(self.figure)
+        try:
+            ex = Explorer(script, perf.trial, truth=perf.truth)
+            for i in range(2):
+                ex.set_param(name, values[i % 2])
+            start = len(ex.history)
+            for i in range(n):
+                ex.set_param(name, values[i % 2])
+            plots = [1e3 * r["plots"] for r in ex.history[start:] if r["kind"] == "param"]
+        finally:
+            AnglePlots._encode = shipped
+        rows.append({"encoder": label, "frames": n_frames, "changes": n, "plots_median_ms": _median(plots),
+                     "plots_p95_ms": _p95(plots)})
+    return rows
+
+
 def _median(xs):
     return float(np.median(xs))
 
@@ -487,6 +551,10 @@ def goals(res) -> list:
             f"{r['run_scene_p95_ms']:.1f} ms", r["run_scene_p95_ms"] <= GOAL_SLIDER_P95_MS)
         add(f"slider {r['param']}: plots median <= {GOAL_PLOTS_MEDIAN_MS:g} ms",
             f"{r['plots_median_ms']:.1f} ms", r["plots_median_ms"] <= GOAL_PLOTS_MEDIAN_MS)
+    for r in res.get("png") or ():
+        ok = r["plots_median_ms"] <= GOAL_PLOTS_MEDIAN_MS if r["frames"] == 2000 else None
+        add(f"plots median <= {GOAL_PLOTS_MEDIAN_MS:g} ms with {r['encoder']}",
+            f"{r['plots_median_ms']:.1f} ms" + ("" if ok is not None else f" on {r['frames']:,} frames"), ok)
     return out
 
 
@@ -510,6 +578,9 @@ TABLES = {
     "commands": ("3. Cost of each command type, scaled to 1M frames", [
         ("kind", "command", "{}"), ("count", "in script", "{}"), ("script_s_per_M", "s per 1M (script)", "{:.3f}"),
         ("share", "share of run", "{:.0%}"), ("call_ms_per_M", "ms per call per 1M", "{:.1f}")]),
+    "png": ("4. PNG of the angle plots (thigh slider)", [
+        ("encoder", "encoder", "{}"), ("frames", "frames", "{:,}"), ("changes", "changes", "{}"),
+        ("plots_median_ms", "plots median ms", "{:.1f}"), ("plots_p95_ms", "plots p95 ms", "{:.1f}")]),
     "goals": ("Goals", [("goal", "goal", "{}"), ("figure", "figure", "{}"), ("status", "", "{}")]),
 }
 
@@ -563,6 +634,8 @@ def report(res, markdown=False) -> str:
                 "slowest commands: " + "; ".join(f"line {ln} `{t}` {s * 1e6 / c['frames']:.3f} s/1M"
                                                  for s, t, ln in c["slowest"]))
         parts.append(note)
+    if res.get("png"):
+        parts.append(table("png", res["png"], markdown))
     parts.append(table("goals", res["goals"], markdown))
     return "\n\n".join(parts) + "\n"
 
@@ -608,7 +681,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--slider-frames", type=int, help="frames of the slider trial (default 2000)")
     p.add_argument("--changes", type=int, help="slider changes per parameter (default 50)")
     p.add_argument("--command-frames", type=int, help="frames for the per-command timing (default 100000)")
-    p.add_argument("--skip", default="", help="comma-separated sections to leave out: throughput,frame,slider,commands")
+    p.add_argument("--skip", default="", help="comma-separated sections to leave out: throughput,frame,slider,commands,png")
     p.add_argument("--markdown", action="store_true", help="print Markdown tables")
     p.add_argument("--json", metavar="PATH", help="also write the figures as JSON")
     p.add_argument("--write-results", action="store_true", help="write benchmarks/RESULTS.md")
@@ -630,6 +703,7 @@ def collect(args, log=print) -> dict:
     res["frame_engine"] = [] if "frame" in skip else frame_engine(frame_sizes, res["throughput"], log)
     res["slider"] = [] if "slider" in skip else slider(slider_frames, changes, log)
     res["commands"] = None if "commands" in skip else command_costs(command_frames, log=log)
+    res["png"] = [] if "png" in skip else png_encoders(slider_frames, changes, log)
     res["machine"]["load_after"] = load_average()
     res["goals"] = goals(res)
     return res

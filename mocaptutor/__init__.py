@@ -11,20 +11,21 @@ The public API::
 The sub-packages ``synth`` (a synthetic performer with ground truth), ``io``
 (C3D, BVH, CSV), ``calibrate`` (section 13.5.6) and ``widgets`` (JupyterLab
 views) are imported the first time they are used, so ``import mocaptutor``
-stays quick.
+stays quick: so are the core names below (``run``, ``Trial``, ``parse_script``, ...), so
+that the command line can check its arguments before numpy is loaded.
 """
 import importlib
 
 from .errors import DataError, MocaptutorError, ScriptError, SingularError
-from .trial import Event, Trial
-from .script import lint, load_script, parse_script
-from .runner import Result, SingularReport, Step, run
 
 __version__ = "0.1.0"
 
-_LAZY_MODULES = ("synth", "io", "calibrate", "widgets", "measure", "skeleton", "frames", "angles",
+_LAZY_MODULES = ("synth", "io", "calibrate", "widgets", "measure", "skeleton", "frames", "angles", "trial",
+                 "script", "runner", "frame_runner", "result",
                  "singular", "lessons", "paths")
-_LAZY_NAMES = {"read_c3d": "io", "write_c3d": "io", "write_bvh": "io", "write_csv": "io",
+_LAZY_NAMES = {"Event": "trial", "Trial": "trial", "lint": "script", "load_script": "script",
+               "parse_script": "script", "Result": "runner", "SingularReport": "runner", "Step": "runner",
+               "run": "runner", "read_c3d": "io", "write_c3d": "io", "write_bvh": "io", "write_csv": "io",
                "write_trial": "io", "write_result": "io"}
 
 

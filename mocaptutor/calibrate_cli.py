@@ -20,10 +20,9 @@ It is written atomically and never over the script or the trial.
 from __future__ import annotations
 
 import argparse
+import math
 import os
 import sys
-
-import numpy as np
 
 from .errors import DataError
 
@@ -55,8 +54,8 @@ def _bounds(text):
     name, value = _pair(text, "LO:HI")
     lo, sep, hi = value.partition(":")
     try:
-        lo = float(lo) if lo.strip() else -np.inf
-        hi = float(hi) if hi.strip() else np.inf
+        lo = float(lo) if lo.strip() else -math.inf
+        hi = float(hi) if hi.strip() else math.inf
     except ValueError:
         raise argparse.ArgumentTypeError(f"bounds of {name} must be LO:HI numbers, got {value!r}") from None
     if not sep or not lo < hi:
@@ -106,6 +105,8 @@ def add_calibrate_command(subparsers):
 
 
 def _known(args, trial_path, n_frames):
+    import numpy as np
+
     known = args.known or ["zero"]
     if known == ["zero"]:
         return None
@@ -133,6 +134,8 @@ def _known(args, trial_path, n_frames):
 
 
 def _notes_pose(fit, args):
+    import numpy as np
+
     notes = [
         "Parameters fitted so that the processed angles match a known pose",
         "(least squares over frames and joints, scipy.optimize.least_squares).",
