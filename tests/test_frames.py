@@ -172,3 +172,27 @@ def test_chord_by_hand():
     m, bad = fr.chord(M(v([0, 0, 0])), M(v([0, 1, 0])), M(v([5, 5, 0])), 3.0)
     p = m.position
     assert bad.all() and np.isnan(p).all()
+
+
+def test_readme_shows_move_as_both_files_write_it():
+    """The README's side-by-side `move` is the code that runs (docstrings left out)."""
+    import inspect
+    import re
+    from pathlib import Path
+
+    from mocaptutor import frame_runner
+
+    readme = (Path(__file__).resolve().parents[1] / "README.md").read_text(encoding="utf-8")
+    table = readme[readme.index("### One building block, twice"):]
+    shown = re.findall(r"```python\n(.*?)```", table, re.S)[:2]
+
+    def without_docstring(fn):
+        lines = inspect.getsource(fn).splitlines(keepends=True)
+        doc = fn.__code__.co_firstlineno
+        start = next(i for i, ln in enumerate(lines) if ln.strip().startswith('"""'))
+        end = next(i for i in range(start, len(lines)) if lines[i].rstrip().endswith('"""')
+                   and (i > start or lines[i].count('"""') == 2))
+        assert doc
+        return "".join(lines[:start] + lines[end + 1:])
+
+    assert shown == [without_docstring(fr.move), without_docstring(frame_runner.move)]

@@ -272,7 +272,7 @@ def functional_centre(script, trial, joint: str, markers, *, params=None, result
     st = res.state(idx)
     if base not in st:
         raise DataError(f"{base} is not made before {joint}")
-    p, R, _ = st[base]
+    p, R = st[base].position, st[base].orientation
     X = _as_points(res.trial, markers)  # in the script's units
     if frames is not None:
         p, R, X = p[frames], R[frames], X[:, frames]

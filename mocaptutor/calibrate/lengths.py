@@ -168,7 +168,7 @@ def estimate_lengths(script, trial, lengths=None, *, params=None, result=None) -
 
     def pos(name):
         if st is not None and name in st:
-            return st[name][0]
+            return st[name].position
         return res.position(name)
 
     out = {}

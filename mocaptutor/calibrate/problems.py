@@ -136,7 +136,7 @@ def find_problems(script, trial, *, params=None, floor: float = 0.0, up: str = "
         if (b.parent, b.child) in seen or b.parent not in st or b.child not in st:
             continue
         seen.add((b.parent, b.child))
-        d = np.linalg.norm(st[b.child][0] - st[b.parent][0], axis=1)
+        d = np.linalg.norm(st[b.child].position - st[b.parent].position, axis=1)
         med, sd, _, _ = robust(d)
         dev = d - med
         bad = np.isfinite(dev) & (np.abs(dev) > max(jump * sd, min_jump))
@@ -152,7 +152,7 @@ def find_problems(script, trial, *, params=None, floor: float = 0.0, up: str = "
             h = 1e-3 * max(1.0, abs(values[n]))
             rp = run(script, trial, params={**values, n: values[n] + h}, passes=script.passes[0], previous=res)
             s1 = rp.state(script.passes[0])
-            dp = np.linalg.norm(s1[b.child][0] - s1[b.parent][0], axis=1)
+            dp = np.linalg.norm(s1[b.child].position - s1[b.parent].position, axis=1)
             s = (dp - d) / h
             good = ok & np.isfinite(s)
             ss, dd = float(s[good] @ s[good]), float(dev[good] @ dev[good])
