@@ -56,6 +56,9 @@ class Plan:
         The singular policy (orient; a chord has ``flag`` or ``error``).
     tol : float or None
         The singular tolerance (orient).
+
+    A command that applies in some frames only would carry its (F,) mask here; the engine
+    would then keep the target's previous marker in the other frames, after the block.
     """
 
     index: int
