@@ -415,3 +415,20 @@ def test_an_undefined_frame_stays_undefined_through_a_zero_move_and_a_full_posit
     assert np.isnan(r.position("v0")).all() and r.singular("v0").all()
     np.testing.assert_array_equal(r.position("v1"), t["M2"])  # all of the way to M2: M2 itself
     assert np.isnan(r.position("v2")).all()
+
+
+def test_the_frame_runner_writes_the_six_blocks_itself():
+    """frame_runner mirrors frames.py block by block and takes nothing but the Marker type from it."""
+    import ast
+    import inspect
+
+    from mocaptutor import frame_runner, frames, runner
+    from mocaptutor.script.commands import MARKER_COMMANDS
+
+    blocks = ["position", "move", "orient", "rotate", "copy", "chord"]
+    assert all(callable(getattr(frame_runner, b)) and callable(getattr(frames, b)) for b in blocks)
+    assert set(runner.BLOCKS) == set(MARKER_COMMANDS.values())
+    tree = ast.parse(inspect.getsource(frame_runner))
+    from_frames = [a.name for n in ast.walk(tree) if isinstance(n, ast.ImportFrom) and n.module == "frames"
+                   for a in n.names]
+    assert from_frames == ["Marker"]
