@@ -244,15 +244,15 @@ def _report_run(args, result, trial_path, show_table=False):
         _say(args, f"{trial_path}: parameters\n" + textwrap.indent(setup.table_text(), "  "))
     for note in setup.notes:
         _say(args, f"{trial_path}: note: {note}")
-    for w in setup.warnings:  # shown even with -q: a value that is probably wrong is never silent
-        print(f"{trial_path}: warning: {w}", file=sys.stderr)
+    for w in setup.warnings:
+        _say(args, f"{trial_path}: warning: {w}")
     for rep in result.reports:
         _say(args, f"{args.script}: {rep}")
     undefined = undefined_outputs(result)
     dead = [u for u in undefined if u.everywhere]
     for u in undefined:
         if not u.everywhere and u.fraction > WARN_FRACTION:
-            print(f"{trial_path}: warning: {u}", file=sys.stderr)
+            _say(args, f"{trial_path}: warning: {u}")
     if dead:
         more = f" (and {len(dead) - 1} more output{'s' if len(dead) > 2 else ''})" if len(dead) > 1 else ""
         raise DataError(f"{trial_path}: {dead[0]}{more}; nothing written")
@@ -340,50 +340,10 @@ def add_info(sub):
     return cmd_info
 
 
-def trial_info(trial) -> str:
-    """A plain-text description of a trial (what ``mocaptutor info`` prints)."""
-    import numpy as np
-
-    F = trial.n_frames
-    last = trial.first_frame + F - 1
-    lines = [
-        f"file:        {trial.source}",
-        f"frames:      {F} (C3D frames {trial.first_frame}-{last}), {F / trial.rate:.3f} s",
-        f"rate:        {trial.rate:g} Hz",
-        f"units:       {trial.units}",
-    ]
-    if trial.prefix:
-        lines.append(f"prefix:      {trial.prefix} (stripped from the labels)")
-    gaps = trial.gaps()
-    with_gaps = sum(1 for v in gaps.values() if v)
-    lines.append(f"markers:     {len(trial.markers)} ({with_gaps} with gaps)")
-    width = max((len(k) for k in gaps), default=4)
-    for name, n in gaps.items():
-        lines.append(f"  {name:<{width}}  gaps {n:5d} frames" + ("" if n == 0 else f" ({100 * n / max(F, 1):.0f}%)"))
-    if trial.outputs:
-        lines.append(f"outputs:     {len(trial.outputs)} (model outputs, not positions)")
-        lines.append(textwrap.fill(" ".join(trial.outputs), width=88, initial_indent="  ", subsequent_indent="  "))
-    if trial.subject:
-        lines.append(f"subject:     {len(trial.subject)} parameters")
-        for k, v in trial.subject.items():
-            lines.append(f"  {k} = {v:g}")
-    if trial.events:
-        lines.append(f"events:      {len(trial.events)}")
-        for e in trial.events:
-            ctx = f"{e.context} " if e.context else ""
-            if np.isfinite(e.time) and abs(e.time * trial.rate) < 2**62:
-                frame = f"{int(round(e.time * trial.rate)) + 1:6d}"
-            else:  # a corrupt time: shown as it is, with no frame
-                frame = f"{'?':>6}"
-                ctx = f"(time is not a finite number) {ctx}"
-            lines.append(f"  {e.time:9.3f} s  frame {frame}  {ctx}{e.label}")
-    return "\n".join(lines)
-
-
 def cmd_info(args) -> int:
     from .io import read_c3d
 
-    print(trial_info(read_c3d(args.trial)))
+    print(read_c3d(args.trial).info())
     return OK
 
 

@@ -73,11 +73,12 @@ class Undefined:
 def _outputs(result):
     """Output name -> the markers it is built from."""
     out = {}
+    made = set(result.names)
     for a in result.script.angle_outputs:
-        if a.distal in result._state and (a.proximal is None or a.proximal in result._state):
+        if a.distal in made and (a.proximal is None or a.proximal in made):
             out[a.name] = [m for m in (a.proximal, a.distal) if m]
     for j in result.joints:
-        if j.parent is not None and j.parent in result._state:
+        if j.parent is not None and j.parent in made:
             out.setdefault(j.name, [j.parent, j.name])
     if not out:
         out = {n: [n] for n in result.names}
@@ -122,7 +123,7 @@ def undefined_outputs(result, outputs=None) -> list:
         u = Undefined(name, np.flatnonzero(bad), result.n_frames, first_frame=result.trial.first_frame)
         chain = _chain(markers, writer)
         for s in chain:
-            pos_bad = np.isnan(s.position).any(axis=1) | np.isnan(s.orientation).any(axis=(1, 2))
+            pos_bad = np.isnan(s.marker.position).any(axis=1) | np.isnan(s.marker.orientation).any(axis=(1, 2))
             if (pos_bad & bad).any():
                 u.line, u.text = s.command.line, s.command.text
                 lacked = [m for m in s.command.reads()

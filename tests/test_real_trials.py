@@ -107,7 +107,7 @@ def test_processed_without_flat_foot_but_told_flat_foot(capsys, tmp_path):
 
 
 def test_marker_diameter_from_the_default_is_warned(capsys, tmp_path):
-    code, _, err = run_cli(capsys, "-q", "run", PIG, motion("FF"), "-o", tmp_path / "w.c3d")
+    code, _, err = run_cli(capsys, "run", PIG, motion("FF"), "-o", tmp_path / "w.c3d")
     assert code == 0
     w = [line for line in warnings_of(err) if "MarkerDiameter" in line]
     assert w and "MarkerDiameter = 14" in w[0] and "--param MarkerDiameter=" in w[0], err
@@ -189,6 +189,6 @@ def test_output_undefined_in_over_10_percent_is_warned(capsys, tmp_path):
     gap[10:60] = np.nan  # 50 of 293 frames, 17%
     mk["RTOE"] = gap
     bad = variant(m, tmp_path / "gap_rtoe.c3d", markers=mk)
-    code, _, err = run_cli(capsys, "-q", "run", PIG, bad, "-o", tmp_path / "w.c3d")
+    code, _, err = run_cli(capsys, "run", PIG, bad, "-o", tmp_path / "w.c3d")
     w = [x for x in warnings_of(err) if "RAnkleAngles" in x]
     assert code == 0 and w and "in 50 of 293 frames (17%" in w[0] and "RTOE" in w[0], err

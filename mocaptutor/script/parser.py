@@ -12,6 +12,7 @@ column, and words a student can act on.
 from __future__ import annotations
 
 import difflib
+import os
 import re
 from pathlib import Path
 
@@ -137,6 +138,18 @@ def load_script(path) -> Script:
     except OSError as exc:
         raise ScriptError(f"cannot read the script: {exc.strerror or exc}", source=str(p)) from None
     return parse_script(text, source=str(p))
+
+
+def as_script(script) -> Script:
+    """A Script as it is; a script file's path (str or PathLike) read; any other text parsed."""
+    if isinstance(script, Script):
+        return script
+    if isinstance(script, os.PathLike) or (isinstance(script, str) and "\n" not in script
+                                           and os.path.isfile(script)):
+        return load_script(script)
+    if isinstance(script, str):
+        return parse_script(script)
+    raise TypeError("script must be a Script, a script file or a script's text")
 
 
 class _Parser:
@@ -469,7 +482,7 @@ class _Parser:
         self._joint_names.add(name)
         if parent == name:
             raise self.err(f"joint {name!r} cannot be its own parent", n, rest[1].col)
-        self.script.joints.append(Joint(name, parent, seq, n, rest[0].col))
+        self.script.joints.append(Joint(name, parent, seq, line=n, column=rest[0].col))
 
     def _decl_angles(self, args, n, head):
         pos, opts = self._split_options(args, ("sign", "order", "offset"), n)
