@@ -111,6 +111,14 @@ def run_frames(script, trial, plan):
         rot, flag = {}, {}
         for pl in plan:
             c, nums = pl.command, pl.nums
+            if pl.frames is not None and not pl.frames[f]:
+                # not this frame (if=/unless=): the target keeps what it was, or is undefined
+                if c.target not in pos:
+                    pos[c.target], rot[c.target], flag[c.target] = NAN3, np.full((3, 3), np.nan), False
+                op, oR, os_, on = outs[pl.index]
+                op[f], oR[f], os_[f], on[f] = pos[c.target], rot.get(c.target, np.eye(3)), \
+                    flag.get(c.target, False), False
+                continue
             names = c.reads()
             P = [pos[n] for n in names]
             Rs = [rot.get(n, np.eye(3)) for n in names]

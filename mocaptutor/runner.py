@@ -25,7 +25,7 @@ from __future__ import annotations
 
 import difflib
 import itertools
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -59,8 +59,10 @@ class Plan:
     tol : float or None
         The singular tolerance (orient).
 
-    A command that applies in some frames only would carry its (F,) mask here; the engine
-    would then keep the target's previous marker in the other frames, after the block.
+    frames : bool array, shape (F,), or None
+        The frames the command runs in (``if=`` / ``unless=`` decided frame by frame); None:
+        every frame. In the other frames the target keeps the marker it had before the
+        command (a captured marker of that name, or an earlier command's), else it is NaN.
     """
 
     index: int
@@ -68,6 +70,7 @@ class Plan:
     nums: tuple
     policy: str | None = None
     tol: float | None = None
+    frames: np.ndarray | None = field(default=None, compare=False)
 
 
 #: command type -> its building block in :mod:`mocaptutor.frames`, called with the plan and the
@@ -104,12 +107,13 @@ def _select(script: Script, stop, passes):
     return cmds
 
 
-def _check_names(script: Script, cmds, trial: Trial):
-    """Every marker read must be made above or be in the trial; targets must not be captured markers."""
+def _check_names(script: Script, cmds, trial: Trial, conditional=()):
+    """Every marker read must be made above or be in the trial; targets must not be captured markers
+    (except for a command that runs in some frames only: it fills the frames where the marker is missing)."""
     made = set()
     labels = list(trial.markers)
-    for _, c in cmds:
-        if c.creates() and c.target in trial.markers:
+    for i, c in cmds:
+        if c.creates() and c.target in trial.markers and i not in conditional:
             raise ScriptError(
                 f"{c.target!r} is a captured marker in the trial; give the virtual marker another name",
                 c.line, c.column, script.source)
@@ -186,8 +190,19 @@ def run(script, trial: Trial, params: dict | None = None, engine: str = "vector"
     values = setup.values
     if script.units is not None:
         trial = trial.to_units(script.units)
-    cmds = [(i, c) for i, c in _select(script, stop, passes) if c.applies(trial.markers)]
-    _check_names(script, cmds, trial)
+    cmds, masks, made, conditional = [], {}, set(trial.markers), set()
+    for i, c in _select(script, stop, passes):
+        mask = c.frame_mask(trial.markers, trial.n_frames)
+        if mask is not None and not mask.any() and (
+                not c.applies(trial.markers) or any(m not in made for m in c.reads())):
+            continue  # runs in no frame, on markers the trial does not have: as if not written
+        if mask is not None:
+            conditional.add(i)
+            if not mask.all():
+                masks[i] = mask  # some frames only: a marker that is there but missing in some frames
+        cmds.append((i, c))
+        made.add(c.target)
+    _check_names(script, cmds, trial, conditional=conditional)
     check_memory(run_estimate(len(cmds), len(trial.markers), trial.n_frames),
                  f"running {script.source} ({len(cmds)} commands) over {trial.n_frames} frames",
                  "run fewer frames at a time (Trial.frames) or with trace=False")
@@ -198,11 +213,12 @@ def run(script, trial: Trial, params: dict | None = None, engine: str = "vector"
         nums = tuple(script.value(e, values, c) for e in c.exprs())
         if isinstance(c, Orient):
             plan.append(Plan(i, c, nums, c.policy or default_policy,
-                             _script_tol(script, c, nums[0]) if c.tol is not None else default_tol))
+                             _script_tol(script, c, nums[0]) if c.tol is not None else default_tol,
+                             frames=masks.get(i)))
         elif isinstance(c, Chord):  # undefined frames are flagged, or stop the run under "error"
-            plan.append(Plan(i, c, nums, "error" if default_policy == "error" else "flag"))
+            plan.append(Plan(i, c, nums, "error" if default_policy == "error" else "flag", frames=masks.get(i)))
         else:
-            plan.append(Plan(i, c, nums))
+            plan.append(Plan(i, c, nums, frames=masks.get(i)))
     reuse = None
     if engine == "vector":
         reuse = previous if (previous is not None and previous.trace is not None
@@ -229,6 +245,19 @@ def _frozen(marker, new_singular):
             a.flags.writeable = False
 
 
+def _merge(before, part, new_part, idx, F):
+    """A full-length marker: ``part`` in frames ``idx``, ``before`` (or NaN) in the others."""
+    if before is None:
+        p, R, s = np.full((F, 3), np.nan, order="F"), np.full((F, 3, 3), np.nan, order="F"), np.zeros(F, bool)
+    else:
+        p, R, s = (np.array(a, order="K") for a in before)
+    p[idx], R[idx], s[idx] = part.position, part.orientation, part.singular
+    new = np.zeros(F, bool)
+    if new_part is not None:
+        new[idx] = new_part
+    return fr.Marker(p, R, s), new
+
+
 def _run_vector(script, trial, plan, keep=True, previous=None):
     """Run every planned command over all frames; returns (steps, markers, reports, computed)."""
     computed = []  # script indices of the commands this run computed (the others were re-used)
@@ -246,17 +275,28 @@ def _run_vector(script, trial, plan, keep=True, previous=None):
         return markers[name]
 
     captured = set(trial.markers)
+    written = set()
     for pl in plan:
         c = pl.command
         ins = [get(n) for n in c.reads()]
         key = (pl.nums, pl.policy, pl.tol, tuple(versions[n] for n in c.reads()))
+        if pl.frames is not None:  # the frames it leaves alone keep what the target was before
+            key += (versions.get(c.target, c.target if c.target in captured else None),)
         old = prev_steps.get(pl.index)
         if old is not None and old.key == key:
             m, new, version = old.marker, old.new_singular, old.version
             reports.extend(r for r in previous.reports if r.line == c.line and r.marker == c.target)
-        else:
+        elif pl.frames is None:
             m, new = BLOCKS[type(c)](pl, ins)
             new = none if new is None else new
+        else:  # some frames only: the block runs on those, the target keeps its marker elsewhere
+            idx = np.flatnonzero(pl.frames)
+            part, new_part = BLOCKS[type(c)](pl, [x.take(idx) for x in ins])
+            before = markers.get(c.target)
+            if before is None and c.target in captured:
+                before = get(c.target)
+            m, new = _merge(before, part, new_part, idx, trial.n_frames)
+        if old is None or old.key != key:
             rep = report(script, trial, c, pl.policy, new, m.orientation)
             if rep is not None:
                 reports.append(rep)
@@ -264,6 +304,7 @@ def _run_vector(script, trial, plan, keep=True, previous=None):
             computed.append(pl.index)
         _frozen(m, new)
         markers[c.target], versions[c.target] = m, version
+        written.add(c.target)
         if keep:
             steps.append(Step(pl.index, c, m, new, key, version))
-    return steps, {n: m for n, m in markers.items() if n not in captured}, reports, computed
+    return steps, {n: m for n, m in markers.items() if n in written or n not in captured}, reports, computed

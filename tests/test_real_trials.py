@@ -192,3 +192,54 @@ def test_output_undefined_in_over_10_percent_is_warned(capsys, tmp_path):
     code, _, err = run_cli(capsys, "run", PIG, bad, "-o", tmp_path / "w.c3d")
     w = [x for x in warnings_of(err) if "RAnkleAngles" in x]
     assert code == 0 and w and "in 50 of 293 frames (17%" in w[0] and "RTOE" in w[0], err
+
+
+# --------------------------------------------------------------------------- per-frame marker choice
+
+def sacrum_trial(m, sacr):
+    mk = dict(m.markers, SACR=sacr)
+    t = mt.Trial.from_arrays(mk, rate=m.rate, units=m.units, first_frame=m.first_frame)
+    t.subject = dict(m.subject)
+    t.outputs = dict(m.outputs)
+    return t
+
+
+def test_an_empty_sacr_falls_back_to_the_psis_pair(capsys, tmp_path):
+    """SACR is a label but empty in every frame: unless=SACR builds it from LPSI/RPSI everywhere."""
+    m = read_c3d(motion("FF"))
+    empty = variant(m, tmp_path / "walk_sacr.c3d", markers=dict(m.markers, SACR=np.full((m.n_frames, 3), np.nan)))
+    assert "SACR" in read_c3d(empty).markers
+    out = tmp_path / "w.c3d"
+    code, _, err = run_cli(capsys, "run", PIG, empty, "--static", static("FF"), "-o", out)
+    assert code == 0, err
+    assert_nexus(out, m)
+    code, text, _ = run_cli(capsys, "check", PIG, "--trial", empty)
+    assert "error" not in text
+
+
+def test_a_sacr_missing_in_some_frames_is_replaced_in_exactly_those(capsys):
+    m = read_c3d(motion("FF"))
+    pig = mt.load_script(PIG)
+    mid = (m.markers["LPSI"] + m.markers["RPSI"]) / 2
+    sacr = mid + np.array([0.0, 0.0, 30.0])  # a sacrum marker 30 mm above the PSIS midpoint
+    gaps = np.zeros(m.n_frames, bool)
+    gaps[:40] = gaps[100:130] = True
+    sacr[gaps] = np.nan
+    t = sacrum_trial(m, sacr)
+    results = {e: mt.run(pig, t, engine=e) for e in ("vector", "frame")}
+    with_sacr = mt.run(pig, sacrum_trial(m, mid + np.array([0.0, 0.0, 30.0])))
+    with_psis = mt.run(pig, m)
+    for engine, r in results.items():
+        got = r.position("SACR")
+        np.testing.assert_allclose(got[gaps], mid[gaps], atol=1e-9)
+        np.testing.assert_allclose(got[~gaps], sacr[~gaps], atol=1e-9)
+        a = r.angles("LHipAngles")
+        np.testing.assert_allclose(a[gaps], with_psis.angles("LHipAngles")[gaps], atol=1e-9)
+        np.testing.assert_allclose(a[~gaps], with_sacr.angles("LHipAngles")[~gaps], atol=1e-9)
+        assert not np.isnan(a).any(), engine
+    for name in ("SACR", "PELVIS", "LHJC", "LKJC", "LFOOT"):
+        np.testing.assert_allclose(results["frame"].position(name), results["vector"].position(name), atol=1e-9)
+        np.testing.assert_allclose(results["frame"].orientation(name), results["vector"].orientation(name),
+                                   atol=1e-12)
+    np.testing.assert_allclose(results["frame"].angles("LHipAngles"), results["vector"].angles("LHipAngles"),
+                               atol=1e-9)

@@ -432,3 +432,24 @@ def test_the_frame_runner_writes_the_six_blocks_itself():
     from_frames = [a.name for n in ast.walk(tree) if isinstance(n, ast.ImportFrom) and n.module == "frames"
                    for a in n.names]
     assert from_frames == ["Marker"]
+
+
+def test_if_and_unless_choose_frame_by_frame_in_both_engines():
+    """A marker missing in some frames: the other construction runs in exactly those frames."""
+    A = np.array([[0.0, 0, 0], [1, 0, 0], [2, 0, 0], [3, 0, 0]])
+    B = A + [0, 1, 0]
+    S = A + [0, 0, 5]
+    S[[1, 3]] = np.nan  # the sacrum-like marker is missing in frames 1 and 3
+    t = mt.Trial.from_arrays({"A": A, "B": B, "S": S}, units="mm")
+    script = mt.parse_script("units mm\nposition S A B 0.5 unless=S\nposition M S S 0 if=S\n"
+                             "position M A A 0 unless=S\nmove M 0 0 1\n")
+    for engine in ("vector", "frame"):
+        r = mt.run(script, t, engine=engine)
+        np.testing.assert_allclose(r.position("S"), [S[0], (A[1] + B[1]) / 2, S[2], (A[3] + B[3]) / 2])
+        np.testing.assert_allclose(r.position("M"), [S[0] + [0, 0, 1], A[1] + [0, 0, 1], S[2] + [0, 0, 1],
+                                                     A[3] + [0, 0, 1]])
+    # a trial without the marker at all: unless= runs everywhere, if= never
+    t2 = mt.Trial.from_arrays({"A": A, "B": B}, units="mm")
+    for engine in ("vector", "frame"):
+        r = mt.run(script, t2, engine=engine)
+        np.testing.assert_allclose(r.position("M"), A + [0, 0, 1])

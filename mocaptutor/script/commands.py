@@ -10,6 +10,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import ClassVar
 
+import numpy as np
+
 from ..errors import ScriptError
 from ..frames import Axis
 from ..skeleton import Joint  # noqa: F401  (a script's joint lines are skeleton joints)
@@ -52,6 +54,22 @@ class Command:
     def applies(self, labels) -> bool:
         """Whether the command runs on a trial with these marker labels (``if=`` / ``unless=``)."""
         return all(m in labels for m in self.when) and not any(m in labels for m in self.unless)
+
+    def frame_mask(self, markers: dict, n_frames: int):
+        """The frames the command runs in, shape (F,) bool, or None when it has no condition.
+
+        ``if=`` markers must be present (captured, not NaN) in the frame, ``unless=`` markers
+        absent from it; a marker the trial does not have at all is absent in every frame.
+        """
+        if not self.when and not self.unless:
+            return None
+        mask = np.ones(n_frames, bool)
+        for names, want in ((self.when, True), (self.unless, False)):
+            for m in names:
+                a = markers.get(m)
+                present = np.zeros(n_frames, bool) if a is None else ~np.isnan(a).any(axis=1)
+                mask &= present if want else ~present
+        return mask
 
     def creates(self) -> bool:
         """Whether the command may create its target (else the target must already exist)."""
