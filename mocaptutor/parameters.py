@@ -102,6 +102,16 @@ def subject_values(script, subject) -> tuple:
 
 def radian_params(script) -> set:
     """Parameters the script uses as angles in radians (the argument of degrees, sin, cos or tan)."""
+    key = (len(script.commands), len(script.param_defs), len(script.angle_outputs))
+    cached = script.__dict__.get("_radian_params")
+    if cached is not None and cached[0] == key:
+        return cached[1]
+    found = _radian_params(script)
+    script.__dict__["_radian_params"] = (key, found)
+    return found
+
+
+def _radian_params(script) -> set:
     exprs = [e for c in script.commands for e in c.exprs()]
     exprs += [p.expr for p in script.param_defs.values()]
     exprs += [e for a in script.angle_outputs for e in a.offset]
@@ -148,7 +158,8 @@ def prepare(script, trial, params=None, static=None, param_units: str = "rad") -
     if param_units not in ("rad", "deg"):
         raise ValueError(f"param_units must be 'rad' or 'deg', not {param_units!r}")
     given = dict(params or {})
-    script.resolve_params(given, {})  # unknown names are refused here, with a suggestion
+    if given:
+        script.resolve_params(given, {})  # unknown names are refused here, with a suggestion
     setup = Setup(values={})
     radians = radian_params(script)
     subj, spelled = subject_values(script, trial.subject)
@@ -239,7 +250,7 @@ def _plausible(script, trial, static, setup, radians, subj, sources):
             f"{vals['MarkerDiameter']:g} mm, give --param MarkerDiameter=D (every joint centre moves by "
             "half the difference)")
     for k, v in subj.items():
-        if sources.get(k) != PROCESSING or v != 0.0 or k in radians:
+        if v != 0.0 or sources.get(k) != PROCESSING or k in radians:
             continue
         p = script.param_defs[k]
         default = p.expr.evaluate(script.params) if p.expr.is_constant else None

@@ -244,3 +244,11 @@ def test_a_utf8_bom_in_a_script_is_accepted(tmp_path, capsys):
     assert s.units == "in" and len(s.commands) == 1
     code, out, _ = run_cli(capsys, "check", p, "--trial", WALK)
     assert (code, out) == (0, "")
+
+
+def test_big_scripts_benchmark_prints_its_figures(capsys):
+    from benchmarks.big_scripts import main
+
+    assert main(["--quick"]) == 0
+    out = capsys.readouterr().out
+    assert "| joint | 5,000 |" in out and "| position | 12,500 |" in out and "needs about 6.8 GB" in out

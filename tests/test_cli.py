@@ -1,6 +1,7 @@
 """The mocaptutor command: every sub-command, every exit code, each class of error message."""
 from __future__ import annotations
 
+import argparse
 import hashlib
 import shutil
 import subprocess
@@ -396,3 +397,26 @@ def test_calibrate_command_writes_a_fitted_script(capsys, tmp_path):
     assert sha(cal) == before
     code, so, se = run(capsys, "calibrate", out, cal, "--free", "thigh", "-o", out)
     assert code == 3 and "input" in one_error_line(se)
+
+
+def test_calibrate_help_is_plain_text_and_every_synth_option_has_help(capsys):
+    with pytest.raises(SystemExit):
+        cli.main(["calibrate", "--help"])
+    out = capsys.readouterr().out
+    assert "``" not in out and ":func:" not in out and "pose (default)" in out
+    parser = cli.build_parser()
+    sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+    for action in sub.choices["synth"]._actions:
+        assert action.help, action.dest
+
+
+def test_several_trials_to_one_file_makes_no_directory(capsys, tmp_path):
+    out = tmp_path / "single.bvh"
+    code, _, err = run(capsys, "run", LEG, WALK, STRAIGHT, "-o", out)
+    assert code == 2 and "cannot go to one .bvh file" in one_error_line(err)
+    assert not out.exists()
+
+
+def test_messages_have_no_script_placeholder(capsys, tmp_path):
+    code, _, err = run(capsys, "calibrate", tmp_path / "nope.mcs", WALK, "-o", tmp_path / "f.mcs")
+    assert code == 2 and "<script>" not in err and f"{tmp_path / 'nope.mcs'}: no such script file" in err

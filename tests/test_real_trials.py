@@ -243,3 +243,13 @@ def test_a_sacr_missing_in_some_frames_is_replaced_in_exactly_those(capsys):
                                    atol=1e-12)
     np.testing.assert_allclose(results["frame"].angles("LHipAngles"), results["vector"].angles("LHipAngles"),
                                atol=1e-9)
+
+
+def test_motion_offsets_of_the_other_flat_foot_setting_are_named(capsys, tmp_path):
+    """The walk stores the offsets FlatFoot=0 gives, the static trial those of FlatFoot=1."""
+    m = read_c3d(motion("FF"))
+    noff = static_foot_offsets(mt.load_script(PIG), read_c3d(static("FF")), params={"FlatFoot": 0})
+    walk = variant(m, tmp_path / "walk_noff.c3d", subject=dict(m.subject, **noff))
+    code, _, err = run_cli(capsys, "run", PIG, walk, "--static", static("FF"), "-o", tmp_path / "w.c3d")
+    w = [x for x in warnings_of(err) if "walk_noff.c3d (" in x]
+    assert code == 0 and w and "FlatFoot=0 reproduces them" in w[0] and "--param FlatFoot=0" in w[0], err
