@@ -24,34 +24,13 @@ from mocaptutor.io.c3d import read_c3d, write_trial
 from mocaptutor.io.safe import atomic_output, write_text
 from mocaptutor.trial import Event
 
+from c3d_bytes import param_offsets
+
 ROOT = Path(__file__).resolve().parents[1]
 CAL = ROOT / "data" / "real" / "btk_pig_lowerbody" / "PiG_Calibration3_FF.c3d"
 LEG = ROOT / "data" / "scripts" / "chapter_leg.mcs"
 STRAIGHT = ROOT / "data" / "synthetic" / "straight_leg.c3d"
 WALK = ROOT / "data" / "synthetic" / "walk.c3d"
-
-
-def param_records(src: bytes) -> dict:
-    """``(GROUP, NAME) -> byte offset`` of each parameter's record after its name (the offset word)."""
-    pstart = (src[0] - 1) * 512
-    pb = src[pstart: pstart + src[pstart + 2] * 512]
-    groups, where = {}, {}
-    pos = 4
-    while pos < len(pb):
-        nch, gid = struct.unpack("bb", pb[pos: pos + 2])
-        if nch == 0:
-            break
-        name = pb[pos + 2: pos + 2 + abs(nch)].decode()
-        op = pos + 2 + abs(nch)
-        off = struct.unpack("<h", pb[op: op + 2])[0]
-        if gid < 0:
-            groups[-gid] = name
-        else:
-            where[(gid, name)] = pstart + op
-        if off == 0:
-            break
-        pos = op + off
-    return {(groups[g], n): o for (g, n), o in where.items()}
 
 
 def command(*argv, env=None):
@@ -77,7 +56,7 @@ def run_cli(capsys, *argv):
 
 def test_point_labels_with_0_dimensions(tmp_path):
     b = bytearray(CAL.read_bytes())
-    b[param_records(bytes(b))[("POINT", "LABELS")] + 3] = 0  # one byte: the number of dimensions
+    b[param_offsets(bytes(b))[("POINT", "LABELS")][0] + 1] = 0  # one byte: the number of dimensions
     (tmp_path / "labels0.c3d").write_bytes(b)
     code, err = command("info", tmp_path / "labels0.c3d")
     clean_exit(code, err, 3)
@@ -86,7 +65,7 @@ def test_point_labels_with_0_dimensions(tmp_path):
 
 def test_point_used_stored_as_char(tmp_path):
     b = bytearray(CAL.read_bytes())
-    b[param_records(bytes(b))[("POINT", "USED")] + 2] = 0xFF  # one byte: the type, -1 = char
+    b[param_offsets(bytes(b))[("POINT", "USED")][0]] = 0xFF  # one byte: the type, -1 = char
     (tmp_path / "usedchar.c3d").write_bytes(b)
     code, err = command("info", tmp_path / "usedchar.c3d")
     clean_exit(code, err, 3)
@@ -215,10 +194,9 @@ def test_a_0_frame_trial_is_an_error(tmp_path):
     b = bytearray((tmp_path / "one.c3d").read_bytes())
     first = struct.unpack("<H", b[6:8])[0]
     b[8:10] = struct.pack("<H", first - 1)  # header: last frame before the first
-    end = param_records(bytes(b)).get(("TRIAL", "ACTUAL_END_FIELD"))
+    end = param_offsets(bytes(b)).get(("TRIAL", "ACTUAL_END_FIELD"))
     if end is not None:
-        start = end + 4 + b[end + 3]
-        b[start: start + 4] = struct.pack("<2H", 0, 0)
+        b[end[3]: end[3] + 4] = struct.pack("<2H", 0, 0)
     (tmp_path / "zero.c3d").write_bytes(b)
     code, err = command("info", tmp_path / "zero.c3d")
     clean_exit(code, err, 3)

@@ -17,6 +17,8 @@ from mocaptutor.errors import DataError
 from mocaptutor.io.c3d import dec_float, check_c3d, read_c3d, result_points, write_c3d, write_trial
 from mocaptutor.trial import Event, Trial
 
+from c3d_bytes import param_offsets
+
 ROOT = Path(__file__).resolve().parents[1]
 REAL = ROOT / "data" / "real"
 PIG = REAL / "btk_pig_lowerbody"
@@ -520,31 +522,6 @@ def test_vicon_files_say_the_lab_is_z_up():
 
 
 # ------------------------------------------------------- corrupt parameter types, dimensions, event times
-
-
-def param_offsets(src: bytes) -> dict:
-    """``(GROUP, NAME) -> (offset of the record's type byte, type, dims, offset of its data)``."""
-    pstart = (src[0] - 1) * 512
-    pb = src[pstart: pstart + src[pstart + 2] * 512]
-    groups, where = {}, {}
-    pos = 4
-    while pos < len(pb):
-        nch, gid = struct.unpack("bb", pb[pos: pos + 2])
-        if nch == 0:
-            break
-        name = pb[pos + 2: pos + 2 + abs(nch)].decode("latin-1")
-        op = pos + 2 + abs(nch)
-        off = struct.unpack("<h", pb[op: op + 2])[0]
-        if gid < 0:
-            groups[-gid] = name
-        else:
-            typ = struct.unpack("b", pb[op + 2: op + 3])[0]
-            nd = pb[op + 3]
-            where[(gid, name)] = (pstart + op + 2, typ, list(pb[op + 4: op + 4 + nd]), pstart + op + 4 + nd)
-        if off == 0:
-            break
-        pos = op + off
-    return {(groups.get(g, "?"), n): v for (g, n), v in where.items()}
 
 
 def corrupt_parameters(src: bytes, n: int, seed: int):
