@@ -11,17 +11,19 @@ of section 13.5.6 are known exactly.
 >>> perf = mt.synth.perform("walk", seconds=1.0, noise_mm=1.0, seed=3)   # doctest: +SKIP
 >>> perf.truth.angles("rknee")                                            # doctest: +SKIP
 
-Modules: :mod:`.body` (skeleton, forward kinematics), :mod:`.motions`,
+Modules: :mod:`.body` (skeleton, forward kinematics), :mod:`.anthropometry` (random
+performers within human ranges), :mod:`.motions`,
 :mod:`.markers` (marker sets, noise), :mod:`.perform` (truth, C3D files),
 :mod:`.scripts` (the cluster script generator), :mod:`.report` (accuracy tables).
 """
+from . import anthropometry
 from .body import DEFAULT_DIMENSIONS, Body, Joint, Pose, forward_kinematics, local_angles
 from .markers import MARKER_OFFSETS, Cluster, MarkerDef, clusters, corrupt, marker_set
 from .motions import DEFAULT_SECONDS, LIMITS, MOTIONS
 from .perform import Performance, Truth, TruthJoint, load, perform, save, true_params
 
 __all__ = [
-    "Body", "Joint", "Pose", "DEFAULT_DIMENSIONS", "forward_kinematics", "local_angles",
+    "anthropometry", "Body", "Joint", "Pose", "DEFAULT_DIMENSIONS", "forward_kinematics", "local_angles",
     "MarkerDef", "Cluster", "MARKER_OFFSETS", "marker_set", "clusters", "corrupt",
     "MOTIONS", "DEFAULT_SECONDS", "LIMITS",
     "perform", "Performance", "Truth", "TruthJoint", "true_params", "save", "load",

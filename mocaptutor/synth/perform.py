@@ -26,6 +26,7 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from ..trial import Trial, normalize_units, unit_scale
+from .anthropometry import random_dimensions
 from .body import Body, Pose, forward_kinematics, local_angles
 from .markers import MARKER_OFFSETS, corrupt, marker_positions, marker_set
 from .motions import DEFAULT_SECONDS, make_pose
@@ -186,7 +187,7 @@ def _misplacement(misplace) -> dict:
 def perform(motion: str = "walk", seconds: float | None = None, rate: float = 120.0, *,
             noise_mm: float = 0.0, tissue_mm: float = 0.0, gaps=0, gap_frames=(5, 30),
             misplace=None, markers: str = "full", seed: int = 0, body: Body | None = None,
-            units: str = "in", options: dict | None = None) -> Performance:
+            proportions: str = "book", units: str = "in", options: dict | None = None) -> Performance:
     """Make a synthetic performance with ground truth.
 
     Parameters
@@ -211,9 +212,17 @@ def perform(motion: str = "walk", seconds: float | None = None, rate: float = 12
     markers : {'full', 'cluster', 'both'}
         Marker set (see :mod:`mocaptutor.synth.markers`).
     seed : int
-        Seeds the motion's variations and, independently, the corruption.
+        Seeds the motion's variations and, independently, the corruption and (with
+        ``proportions="random"``) the body.
     body : Body, optional
         The default performer otherwise.
+    proportions : {'book', 'random'}
+        ``'book'``: ``body`` or the book's performer (thigh 15 in, shin 14 in, ...).
+        ``'random'``: a body drawn from ``seed`` within human ranges: stature 152-187 cm
+        (ANSUR II, 5th percentile women to 95th percentile men), each dimension Winter's
+        fraction of stature (*Biomechanics and Motor Control of Human Movement*, Fig. 4.1)
+        within +/- 5 %; see :mod:`mocaptutor.synth.anthropometry` for the table. The truth's
+        ``params`` hold its dimensions, so every performer has its own right answers.
     units : str
         Units of the trial and of the truth's positions.
     options : dict, optional
@@ -223,13 +232,19 @@ def perform(motion: str = "walk", seconds: float | None = None, rate: float = 12
     -------
     Performance
     """
+    motion_ss, noise_ss, body_ss = np.random.SeedSequence(int(seed)).spawn(3)
+    if proportions == "random":
+        if body is not None:
+            raise ValueError("give either body= or proportions='random', not both")
+        body = Body.default(**random_dimensions(body_ss))
+    elif proportions != "book":
+        raise ValueError(f"proportions must be 'book' or 'random', not {proportions!r}")
     body = body or Body.default()
     units = normalize_units(units)
     if seconds is None:
         seconds = DEFAULT_SECONDS.get(motion, 2.0)
     F = max(int(round(seconds * rate)), 1)
     t = np.arange(F) / float(rate)
-    motion_ss, noise_ss = np.random.SeedSequence(int(seed)).spawn(2)
     pose = make_pose(motion, t, np.random.default_rng(motion_ss), body, **(options or {}))
     # motions give ZXY angles; the body's joints may use other sequences
     angles_zxy = {}
@@ -275,6 +290,8 @@ def perform(motion: str = "walk", seconds: float | None = None, rate: float = 12
         "markers": markers, "seed": int(seed), "units": units, "options": dict(options or {}),
         "dimensions": dict(body.dimensions),
     }
+    if proportions != "book":  # files made before random performers keep their settings
+        settings["proportions"] = proportions
     return Performance(trial, truth, settings)
 
 
