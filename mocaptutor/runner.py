@@ -19,6 +19,7 @@ slider re-runs only the commands downstream of it.
 from __future__ import annotations
 
 import difflib
+from dataclasses import replace
 
 import numpy as np
 
@@ -111,7 +112,9 @@ def run(script, trial: Trial, params: dict | None = None, engine: str = "vector"
     trace : bool
         Keep every command's output (needed for ``after=`` and for ``previous=``).
     previous : Result, optional
-        An earlier run of the same script on the same trial: unchanged commands are reused.
+        An earlier run on the same trial (of this script, or of an earlier version of its
+        text in the same units): a command is re-used when the command at the same index
+        does the same with the same numbers on unchanged inputs.
 
     Returns
     -------
@@ -144,7 +147,8 @@ def run(script, trial: Trial, params: dict | None = None, engine: str = "vector"
     reuse = None
     if engine == "vector":
         reuse = previous if (previous is not None and previous.trace is not None
-                             and previous.script is script and previous._trial_in is trial_in) else None
+                             and previous._trial_in is trial_in
+                             and (previous.script is script or previous.script.units == script.units)) else None
         steps, state, reports, computed = _run_vector(script, trial, plan, keep=trace or reuse is not None,
                                                       previous=reuse)
     else:
@@ -172,6 +176,13 @@ def _real(trial, name, F):
     return _Marker(p, fr.identity(F), np.zeros(F, bool), name)
 
 
+def _signature(c):
+    """What a command does, apart from its numbers and where it stands in the text: a re-run
+    of an edited script re-uses a step only if the command at its index does the same."""
+    return (type(c), c.target, tuple(c.reads()), getattr(c, "a1", None), getattr(c, "a2", None),
+            getattr(c, "axis", None))
+
+
 def _run_vector(script, trial, plan, keep=True, previous=None):
     computed = []  # script indices of the commands this run computed (the others were re-used)
     F = trial.n_frames
@@ -192,11 +203,12 @@ def _run_vector(script, trial, plan, keep=True, previous=None):
 
     for i, c, nums, policy, tol in plan:
         ins = [get(n) for n in c.reads()]
-        key = (nums, policy, tol, tuple(m.version for m in ins))
+        key = (_signature(c), nums, policy, tol, tuple(m.version for m in ins))
         old = prev_steps.get(i)
         if old is not None and old.key == key:
             p, R, s, new_s, version = old.position, old.orientation, old.singular, old.new_singular, old.version
-            reports.extend(r for r in previous.reports if r.line == c.line and r.marker == c.target)
+            reports.extend(replace(r, line=c.line, text=c.text) for r in previous.reports
+                           if r.line == old.command.line and r.marker == c.target)
         else:
             p, R, s, new_s, rep = _vector_command(script, trial, c, nums, policy, tol, ins)
             version = next(_versions)

@@ -13,7 +13,9 @@ The pieces can be used alone as well:
 - :func:`angle_plots` / :class:`AnglePlots`: joint angles over time, singular frames shaded;
 - :func:`plot_frame` / :func:`plot_frames`: static matplotlib 3D figures (for
   printing and for outputs saved in a notebook);
-- :class:`FrameScrubber`, :class:`CommandStepper`, :class:`ParamSliders`.
+- :class:`FrameScrubber`, :class:`CommandStepper`, :class:`ParamSliders`;
+- :class:`ScriptLab`: an editor (:class:`~mocaptutor.widgets.editor.CodeEditor`) whose
+  script runs as it is typed, beside the explorer's pieces.
 
 Only ipywidgets and pythreejs (both installed with mocaptutor) are needed in the
 browser; the plots are PNG images rendered by matplotlib's Agg backend.
@@ -21,12 +23,13 @@ browser; the plots are PNG images rendered by matplotlib's Agg backend.
 from .controls import CommandStepper, FrameScrubber, ParamSliders, ScriptView, widget_count
 from .data import MotionData
 from .explorer import Explorer
+from .lab import ScriptLab
 from .plots import AnglePlots, BandedPNG, runs
 from .scene import Scene
 from .static import plot_frame, plot_frames
 
 __all__ = [
-    "Explorer", "Scene", "AnglePlots", "FrameScrubber", "CommandStepper", "ParamSliders",
+    "Explorer", "ScriptLab", "Scene", "AnglePlots", "FrameScrubber", "CommandStepper", "ParamSliders",
     "ScriptView", "MotionData", "BandedPNG", "plot_frame", "plot_frames", "scene", "angle_plots",
     "runs",
     "widget_count",

@@ -189,6 +189,27 @@ class CommandStepper(_IntControl):
     def _bump(self, d):
         self.slider.value = int(np.clip(self.slider.value + d, 0, self.slider.max))
 
+    def reset(self, commands, text, k=None):
+        """Step through other commands (a script being written); ``k`` defaults to all of them.
+
+        ``on_change`` is not called: the caller shows the new state itself.
+        """
+        self.commands = list(commands)
+        n = len(self.commands)
+        k = n if k is None else int(np.clip(k, 0, n))
+        self.view.lines = str(text).splitlines() or [""]
+        on_change, self._on_change = self._on_change, None
+        try:
+            if n >= self.slider.max:
+                self.slider.max = n
+                self.slider.value = k
+            else:
+                self.slider.value = k
+                self.slider.max = n
+        finally:
+            self._on_change = on_change
+        self._show(k)
+
     def line_of(self, k):
         """Script line (1-based) of command k (None for k = 0)."""
         if k <= 0 or not self.commands:

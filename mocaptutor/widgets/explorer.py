@@ -111,6 +111,9 @@ class Explorer:
         "total"}`` (the last 1000).
     """
 
+    #: What draws the 3D view (the script lab uses one whose markers may change).
+    scene_class = Scene
+
     def __init__(self, script, trial, truth=None, params=None, joints=None, frame=0,
                  width=640, height=460, labels="auto", continuous_update=False, plots=True,
                  run_kwargs=None, up="auto", sliders=None):
@@ -145,7 +148,7 @@ class Explorer:
                                        / self.data.rate), dtype=float)
         self.frame = int(np.clip(frame, 0, max(self.n_frames - 1, 0)))
 
-        self.scene = Scene(self.data, names=self.names, frame=self.frame, width=width,
+        self.scene = self.scene_class(self.data, names=self.names, frame=self.frame, width=width,
                            height=height, labels=labels)
         self.scrubber = FrameScrubber(self.n_frames, self.data.rate, frame=self.frame,
                                       on_change=self._frame_changed)
