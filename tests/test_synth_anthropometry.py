@@ -8,7 +8,8 @@ from hypothesis import strategies as st
 
 import mocaptutor as mt
 from mocaptutor.synth import Body, perform
-from mocaptutor.synth.anthropometry import FRACTIONS, SCATTER, STATURE_RANGE_CM, random_dimensions, ranges
+from mocaptutor.synth.anthropometry import (FRACTIONS, SCATTER, STATURE_RANGE_CM, offset_ranges,
+                                             random_dimensions, random_performer, ranges)
 from mocaptutor.synth.body import DEFAULT_DIMENSIONS
 from mocaptutor.synth.scripts import cluster_script
 
@@ -23,6 +24,10 @@ def test_ranges_by_hand():
     assert hi == round(0.245 * 187 / 2.54 * 1.05, 2) == 18.94
     assert set(FRACTIONS) == set(DEFAULT_DIMENSIONS) and STATURE_RANGE_CM == (152.0, 187.0)
     assert SCATTER == 0.05
+    # marker offsets: the book's 2 in at its 150 cm performer, scaled, +/- 10 %
+    lo, hi = offset_ranges()["knee_offset"]
+    assert lo == round(2.0 * 152 / 150.0204 * 0.9, 2) and hi == round(2.0 * 187 / 150.0204 * 1.1, 2)
+    assert offset_ranges()["root_tilt"] == (35.0, 55.0)
     # the segments of the leg add up to hip height minus ankle height in Winter's table
     assert FRACTIONS["thigh"] + FRACTIONS["shin"] == pytest.approx(0.530 - 0.039)
     # root to the top of the head is the rest of the stature above the hips
@@ -39,6 +44,12 @@ def test_every_random_body_lies_within_the_ranges(seed):
         assert lo <= dims[k] <= hi, k
         assert dims[k] == round(dims[k], 2)
         assert p.truth.params[k] == dims[k]
+    offsets = p.settings["offsets"]
+    assert set(offsets) == {"hip_marker", "knee_offset", "ankle_offset", "root_tilt"}
+    assert offsets["hip_marker"] == offsets["knee_offset"] == offsets["ankle_offset"]  # planar leg
+    for k, (lo, hi) in offset_ranges().items():
+        assert lo <= offsets[k] <= hi, k
+        assert p.truth.params[k] == offsets[k]
     # the implied stature lies in the survey's range (each dimension within its scatter)
     for k, f in FRACTIONS.items():
         H_cm = dims[k] / f * 2.54
@@ -60,6 +71,10 @@ def test_reproducible_per_seed_and_different_from_the_book(seed):
     assert (a.truth.params["thigh"], a.truth.params["shin"]) != (15.0, 14.0)
     other = random_dimensions(seed + 1)
     assert other != a.settings["dimensions"]
+    assert random_performer(seed + 1)[0] == other
+    for k in ("knee_offset", "ankle_offset", "root_tilt"):   # the book's 2, 2 and 45
+        same += [k] if a.truth.params[k] == {"root_tilt": 45.0}.get(k, 2.0) else []
+    assert len(same) <= 3, same
 
 
 def test_the_motion_and_noise_of_a_seed_do_not_change_with_proportions():

@@ -38,6 +38,18 @@ forearm          forearm                                                      0.
 hand             wrist to knuckles: 0.6 of the hand length 0.108              0.0648
 ===============  ===========================================================  ========
 
+**Marker placement** varies too, so that no right answer is a number printed in the book.
+The lateral offsets of the hip, knee and ankle markers from their joints
+(``hip_marker``, ``knee_offset``, ``ankle_offset``; the book's 2 in for its 150 cm
+performer) scale with stature within +/- 10 % (:data:`OFFSET_SCATTER`): a marker sits on
+the skin over a bony landmark, half a joint's breadth out, and breadths scale with size.
+The three share one factor, so they stay equal: the planar-leg estimate of section 13.5.2
+assumes the hip, knee and ankle markers stand equally far out of the plane of the joints.
+``root_tilt``, the angle of the lower-back marker above the back direction (the book's
+45 degrees), is drawn in :data:`ROOT_TILT_RANGE` = 35 to 55 degrees, a marker placed a
+little higher or lower on the sacrum. These two spreads are this package's choice, not
+survey figures.
+
 Every random dimension therefore lies in
 ``[fraction * 152 cm * 0.95, fraction * 187 cm * 1.05]`` (:func:`ranges`, inches). By
 these fractions the book's performer (thigh 15 in, shin 14 in) is about 150 cm tall.
@@ -52,12 +64,22 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["STATURE_RANGE_CM", "SCATTER", "FRACTIONS", "random_dimensions", "ranges"]
+__all__ = ["STATURE_RANGE_CM", "SCATTER", "FRACTIONS", "BOOK_STATURE_CM", "OFFSET_SCATTER",
+           "ROOT_TILT_RANGE", "random_dimensions", "random_performer", "ranges", "offset_ranges"]
 
 #: Stature range, cm: ANSUR II 5th percentile women to 95th percentile men (see module text).
 STATURE_RANGE_CM = (152.0, 187.0)
 #: Personal scatter of each dimension around its fraction of stature (+/- 5 %).
 SCATTER = 0.05
+
+#: Stature of the book's performer by Winter's fractions: (15 + 14) in / (0.245 + 0.246).
+BOOK_STATURE_CM = 29.0 / 0.491 * 2.54
+#: Scatter of the lateral marker offsets around the book's, scaled with stature (+/- 10 %).
+OFFSET_SCATTER = 0.10
+#: Range of the lower-back marker's angle above the back direction, degrees.
+ROOT_TILT_RANGE = (35.0, 55.0)
+#: The book's lateral marker offsets, inches (13.5.2: ``move rknee -2 0 0`` and the like).
+_BOOK_OFFSETS = {"hip_marker": 2.0, "knee_offset": 2.0, "ankle_offset": 2.0}
 
 _LUMBAR = 0.288 * 4.0 / 18.0
 _SHOULDER_HEIGHT = 0.288 * 14.0 / 18.0
@@ -98,6 +120,48 @@ def ranges() -> dict:
             for k, f in FRACTIONS.items()}
 
 
+def offset_ranges() -> dict:
+    """The range of every random marker offset: inches, and degrees for ``root_tilt``."""
+    lo, hi = (c / BOOK_STATURE_CM for c in STATURE_RANGE_CM)
+    out = {k: (round(v * lo * (1 - OFFSET_SCATTER), 2), round(v * hi * (1 + OFFSET_SCATTER), 2))
+           for k, v in _BOOK_OFFSETS.items()}
+    out["root_tilt"] = ROOT_TILT_RANGE
+    return out
+
+
+def random_performer(seed):
+    """Body dimensions and marker offsets of a random performer.
+
+    Parameters
+    ----------
+    seed : int or numpy.random.SeedSequence or numpy.random.Generator
+
+    Returns
+    -------
+    dimensions : dict of str to float
+        As :func:`random_dimensions` gives for the same seed (inches).
+    offsets : dict of str to float
+        ``hip_marker``, ``knee_offset``, ``ankle_offset`` (inches, 0.01) and ``root_tilt``
+        (degrees, 0.1); the other marker offsets stay the book's.
+    """
+    rng = seed if isinstance(seed, np.random.Generator) else np.random.default_rng(seed)
+    H_cm = rng.uniform(*STATURE_RANGE_CM)
+    dims = _dimensions(rng, H_cm)
+    s = H_cm / BOOK_STATURE_CM
+    # one factor for all three: the markers stand equally far out of the plane of the leg's
+    # joints, as the planar-leg estimate of 13.5.2 assumes (unequal offsets tilt the plane)
+    f = rng.uniform(1 - OFFSET_SCATTER, 1 + OFFSET_SCATTER)
+    offsets = {k: round(float(v * s * f), 2) for k, v in _BOOK_OFFSETS.items()}
+    offsets["root_tilt"] = round(float(rng.uniform(*ROOT_TILT_RANGE)), 1)
+    return dims, offsets
+
+
+def _dimensions(rng, H_cm):
+    H = _inches(H_cm)
+    factors = rng.uniform(1 - SCATTER, 1 + SCATTER, size=len(FRACTIONS))
+    return {k: round(float(f * H * s), 2) for (k, f), s in zip(FRACTIONS.items(), factors)}
+
+
 def random_dimensions(seed) -> dict:
     """Body dimensions of a random performer, inches.
 
@@ -112,6 +176,4 @@ def random_dimensions(seed) -> dict:
         The keys of :data:`~mocaptutor.synth.body.DEFAULT_DIMENSIONS`.
     """
     rng = seed if isinstance(seed, np.random.Generator) else np.random.default_rng(seed)
-    H = _inches(rng.uniform(*STATURE_RANGE_CM))
-    factors = rng.uniform(1 - SCATTER, 1 + SCATTER, size=len(FRACTIONS))
-    return {k: round(float(f * H * s), 2) for (k, f), s in zip(FRACTIONS.items(), factors)}
+    return _dimensions(rng, rng.uniform(*STATURE_RANGE_CM))

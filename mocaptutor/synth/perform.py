@@ -26,7 +26,7 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from ..trial import Trial, normalize_units, unit_scale
-from .anthropometry import random_dimensions
+from .anthropometry import random_performer
 from .body import Body, Pose, forward_kinematics, local_angles
 from .markers import MARKER_OFFSETS, corrupt, marker_positions, marker_set
 from .motions import DEFAULT_SECONDS, make_pose
@@ -221,8 +221,9 @@ def perform(motion: str = "walk", seconds: float | None = None, rate: float = 12
         ``'random'``: a body drawn from ``seed`` within human ranges: stature 152-187 cm
         (ANSUR II, 5th percentile women to 95th percentile men), each dimension Winter's
         fraction of stature (*Biomechanics and Motor Control of Human Movement*, Fig. 4.1)
-        within +/- 5 %; see :mod:`mocaptutor.synth.anthropometry` for the table. The truth's
-        ``params`` hold its dimensions, so every performer has its own right answers.
+        within +/- 5 %, and its hip, knee, ankle and lower-back markers placed to match; see
+        :mod:`mocaptutor.synth.anthropometry` for the tables. The truth's ``params`` hold
+        its dimensions and offsets, so every performer has its own right answers.
     units : str
         Units of the trial and of the truth's positions.
     options : dict, optional
@@ -233,10 +234,12 @@ def perform(motion: str = "walk", seconds: float | None = None, rate: float = 12
     Performance
     """
     motion_ss, noise_ss, body_ss = np.random.SeedSequence(int(seed)).spawn(3)
+    offsets = None
     if proportions == "random":
         if body is not None:
             raise ValueError("give either body= or proportions='random', not both")
-        body = Body.default(**random_dimensions(body_ss))
+        dims, offsets = random_performer(body_ss)
+        body = Body.default(**dims)
     elif proportions != "book":
         raise ValueError(f"proportions must be 'book' or 'random', not {proportions!r}")
     body = body or Body.default()
@@ -261,7 +264,7 @@ def perform(motion: str = "walk", seconds: float | None = None, rate: float = 12
     if all(j.sequence == "ZXY" for j in body.joints):
         # the motion's own numbers, exactly (they equal the decomposition within round-off)
         ang = {k: angles_zxy[k] for k in ang}
-    defs = marker_set(body, markers)
+    defs = marker_set(body, markers, offsets)
     extra = {k: v / 25.4 for k, v in _misplacement(misplace).items()}
     unknown = set(extra) - {m.name for m in defs}
     if unknown:
@@ -273,7 +276,7 @@ def perform(motion: str = "walk", seconds: float | None = None, rate: float = 12
     trial = Trial.from_arrays({k: v * s for k, v in noisy.items()}, rate=rate, units=units)
     truth = Truth(
         joints=[TruthJoint(j.name, j.parent, j.sequence, j.end) for j in body.joints],
-        params=true_params(body),
+        params=true_params(body, offsets),
         units="in",
         rate=float(rate),
         positions=pos,
@@ -292,6 +295,7 @@ def perform(motion: str = "walk", seconds: float | None = None, rate: float = 12
     }
     if proportions != "book":  # files made before random performers keep their settings
         settings["proportions"] = proportions
+        settings["offsets"] = dict(offsets)
     return Performance(trial, truth, settings)
 
 
