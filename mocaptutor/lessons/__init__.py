@@ -10,7 +10,35 @@ is a call into the library.
 """
 from __future__ import annotations
 
-__all__ = ["Feedback", "correct", "wrong", "hint", "joint_error", "check_offset"]
+__all__ = ["Feedback", "correct", "wrong", "hint", "joint_error", "check_offset", "solution"]
+
+
+def solution(notebook: int, step: str) -> str:
+    """The solution of an exercise, shown only when asked for: ``solution(12, "knee")``.
+
+    Parameters
+    ----------
+    notebook : int
+        The notebook's number; its lesson module (``nb12``) holds a ``SOLUTIONS`` dict.
+    step : str
+        The exercise (for notebook 12: ``root``, ``hip``, ``knee``, ``ankle``, ``policy``, ``real``).
+
+    Returns
+    -------
+    str
+        The script text.
+    """
+    import importlib
+
+    try:
+        module = importlib.import_module(f"{__name__}.nb{int(notebook):02d}")
+    except ModuleNotFoundError:
+        raise KeyError(f"there is no notebook {notebook}") from None
+    solutions = getattr(module, "SOLUTIONS", {})
+    if step not in solutions:
+        have = ", ".join(solutions) or "none"
+        raise KeyError(f"notebook {notebook} has no solution {step!r} (solutions: {have})")
+    return solutions[step]
 
 
 class Feedback:
