@@ -8,6 +8,12 @@ import pytest
 import mocaptutor as mt
 from mocaptutor.lessons import nb12
 
+@pytest.fixture(autouse=True)
+def _answers_not_solutions(monkeypatch):
+    """These tests give wrong answers on purpose: not the notebook's solution mode."""
+    monkeypatch.delenv("MOCAPTUTOR_SOLUTIONS", raising=False)
+
+
 SEEDS = [12, 7]  # performers whose measurements are all unlike the book's numbers
 
 
@@ -136,3 +142,12 @@ def test_solution_lookup():
         mt.lessons.solution(12, "elbow")
     with pytest.raises(KeyError):
         mt.lessons.solution(99, "knee")
+
+
+def test_solution_mode_raises_on_an_answer_that_does_not_pass(monkeypatch):
+    perf = nb12.performer(SEEDS[0])
+    monkeypatch.setenv("MOCAPTUTOR_SOLUTIONS", "1")
+    assert nb12.solving()
+    assert nb12.check("hip", nb12.SOLUTIONS["hip"], perf)
+    with pytest.raises(AssertionError, match="solution of hip"):
+        nb12.check("hip", nb12.SOLUTIONS["root"], perf)

@@ -35,7 +35,7 @@ import numpy as np
 
 from . import correct, hint, wrong
 
-__all__ = ["STEPS", "MARKERS", "SOLUTIONS", "POLICY_SOLUTION", "performer", "straight_leg",
+__all__ = ["STEPS", "MARKERS", "SOLUTIONS", "POLICY_SOLUTION", "performer", "straight_leg", "solving",
            "measurements", "classify", "check", "check_policy", "real_walk", "check_real",
            "POSITION_TOL", "ANGLE_TOL"]
 
@@ -215,7 +215,30 @@ def _median(x):
     return np.nanmedian(np.asarray(x, float), axis=0)
 
 
+def solving() -> bool:
+    """Whether the notebook runs with its solutions filled in: ``MOCAPTUTOR_SOLUTIONS=1``.
+
+    Under it every checker raises ``AssertionError`` on an answer that does not pass, so a run
+    of the notebook (nbval) fails if a solution is wrong.
+    """
+    import os
+
+    return os.environ.get("MOCAPTUTOR_SOLUTIONS") == "1"
+
+
+def _verdict(fb, what):
+    if solving() and fb.ok is not True:
+        raise AssertionError(f"the solution of {what} does not pass: {fb}")
+    return fb
+
+
 def check(step, answer, perf):
+    """Check one step of the student's script (see :func:`_check`); under :func:`solving`, an
+    answer that does not pass raises."""
+    return _verdict(_check(step, answer, perf), step)
+
+
+def _check(step, answer, perf):
     """Check one step of the student's script (``answer``: the lab, or its text).
 
     Parameters
@@ -250,7 +273,7 @@ def check(step, answer, perf):
     if marker not in result.names:
         return wrong(f"missing line: your script makes no marker {marker!r} yet.")
     for s in earlier:
-        if MARKERS[s] not in result.names or not check(s, text, perf):
+        if MARKERS[s] not in result.names or not _check(s, text, perf):
             return wrong(f"first get the {s} right: {MARKERS[s]} is what {marker} is built from.")
     e = joint_errors(result, perf.truth, [marker])[marker]
     ref = _REFERENCE[step]
@@ -290,6 +313,11 @@ def check(step, answer, perf):
 
 
 def check_policy(answer, seed: int = 0):
+    """The straight leg (see :func:`_check_policy`)."""
+    return _verdict(_check_policy(answer, seed), "the straight leg")
+
+
+def _check_policy(answer, seed: int = 0):
     """The straight leg: the knee's orient must say what to do in its singular frames.
 
     Right when the script runs on :func:`straight_leg`, the knee's orient was singular (its
@@ -326,6 +354,11 @@ def real_walk():
 
 
 def check_real(answer):
+    """The real walk (see :func:`_check_real`)."""
+    return _verdict(_check_real(answer), "the real walk")
+
+
+def _check_real(answer):
     """The script on the real walk: it runs, makes the four joints, and each is near its marker.
 
     Passes when every marker of the four is defined in at least 90 % of the frames and the
@@ -338,7 +371,7 @@ def check_real(answer):
     if text is None or not text.strip():
         return hint("adapt your script to this trial's marker names, then run this cell again.")
     trial = real_walk()
-    result, err = _run(text, trial, {})
+    result, err = _run(text, trial, getattr(answer, "params", {}))
     if err is not None:
         return _error_feedback(err)
     missing = [m for m in MARKERS.values() if m not in result.names]
