@@ -71,15 +71,16 @@ class _LabExplorer(Explorer):
         self._update_readout()
 
     def show_plots(self, enabled):
-        """Angle plots of the current joints, rebuilt when the set of joints changes."""
+        """The joints whose angles are shown (readout, and plots if ``enabled``); the plots
+        are rebuilt when that set of joints changes."""
         t0 = time.perf_counter()
-        joints = self._default_joints() if enabled else []
-        if joints != self.joints or self.plots is None and joints:
+        joints = self._default_joints()
+        if joints != self.joints or (enabled and self.plots is None and joints):
             self.joints = joints
             self.sequences = {j: self._sequence(j) for j in joints}
             self._truth = self._truth_angles()
             self.plots = None
-            if joints:
+            if enabled and joints:
                 angles, singular = self._angles()
                 self.plots = AnglePlots(joints, self.time, angles, sequences=self.sequences,
                                         truth=self._truth, singular=singular, frame=self.frame)

@@ -41,7 +41,7 @@ CHROMIUM_FLAGS = [
 ]
 
 #: Files copied next to the test notebooks in the server's root directory.
-NOTEBOOK_FILES = ["explorer_demo.ipynb", "handmade.py"]
+NOTEBOOK_FILES = ["explorer_demo.ipynb", "handmade.py", "lab_demo.ipynb"]
 #: Directories of the repository copied into the server's root directory (same name).
 NOTEBOOK_DIRS = ["notebooks"]
 
