@@ -35,6 +35,8 @@ def _mistakes(sol):
             ("wrong axis", h.replace("hip_width 0 0", "0 hip_width 0")),
             ("wrong parameter", h.replace("hip_width 0 0", "6 0 0")),
             ("used before made", h.replace("position rhips root RHIP 0\n", "")),
+            ("used before made", h.replace("position rhips root RHIP 0\n", "")
+             .replace("position root RHIP", "position rhips root RHIP 0\nposition root RHIP")),
         ],
         "knee": [
             ("missing line", k.replace("move rknee (-knee_offset) 0 0\n", "")),

@@ -193,7 +193,8 @@ def _text(answer):
 
 def _error_feedback(e):
     msg = e.message
-    if "not a virtual marker made above" in msg or "does not exist at this point" in msg:
+    if any(t in msg for t in ("not a virtual marker made above", "used before it exists",
+                              "does not exist at this point")):
         return wrong(f"used before made: line {e.line} uses a marker that no line above it makes "
                      f"(make it first, or move the line down). ({msg})")
     return wrong(f"line {e.line}, column {e.column}: {msg}")
