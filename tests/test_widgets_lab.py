@@ -80,6 +80,12 @@ def test_typing_the_chapter_builds_root_hips_knee_ankle(lab):
     assert lab.explorer.stepper.slider.max == len(CHAPTER)
     lab.explorer.step_to(3)
     assert lab.scene.shown == ["root"]
+    assert lab.editor.step_line == 3              # the command's line is marked in the editor
+    lab.explorer.step_to(len(CHAPTER))
+    assert lab.editor.step_line == 0
+    lab.explorer.step_to(5)
+    lab.text = text                               # an edit shows the whole script again
+    assert lab.explorer.stepper.value == len(CHAPTER) and lab.scene.shown == made
 
 
 def test_a_typo_shows_line_and_column_and_keeps_the_last_good_scene(lab):

@@ -22,6 +22,8 @@ error_line : int
     and its line number ``mt-error-gutter``.
 warning_lines : list of int
     1-based lines with a lint warning (classes ``mt-warning-line``, ``mt-warning-gutter``).
+step_line : int
+    1-based line of the command a stepper stopped after (0: none): class ``mt-step-line``.
 debounce_ms : int
     Quiet time before typed text is sent (150 ms).
 height : str
@@ -47,5 +49,6 @@ class CodeEditor(anywidget.AnyWidget):
     text = traitlets.Unicode("").tag(sync=True)
     error_line = traitlets.Int(0).tag(sync=True)
     warning_lines = traitlets.List(traitlets.Int()).tag(sync=True)
+    step_line = traitlets.Int(0).tag(sync=True)
     debounce_ms = traitlets.Int(150).tag(sync=True)
     height = traitlets.Unicode("420px").tag(sync=True)

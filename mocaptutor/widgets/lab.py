@@ -194,6 +194,7 @@ class ScriptLab:
                                     ex.readout, self.truth_readout, ex.plots_box])
         self.widget.add_class("mt-script-lab")
         self.editor.observe(self._typed, names="text")
+        ex.stepper.slider.observe(self._stepped, names="value")
         self._edit(str(text))
 
     # --- the Python API -------------------------------------------------------------------
@@ -220,6 +221,12 @@ class ScriptLab:
         self.explorer.set_frame(frame)
 
     # --- one edit -----------------------------------------------------------------------
+    def _stepped(self, change):
+        """The stepper stopped after command k: mark its line in the editor (none at the end)."""
+        st = self.explorer.stepper
+        k = int(change["new"])
+        self.editor.step_line = (st.line_of(k) or 0) if k < len(st.commands) else 0
+
     def _typed(self, change):
         self._edit(change["new"])
 
