@@ -187,3 +187,19 @@ def test_plots_follow_the_markers(perf):
     lab.text = "\n".join(CHAPTER) + "\n"
     assert lab.explorer.joints == ["root", "rhips", "rknee"]
     assert lab.explorer.plots_box.children == (lab.explorer.plots.image,)
+
+
+def test_plotted_truth_is_measured_as_the_script_measures(perf):
+    from mocaptutor.angles import joint_angles
+
+    lab = ScriptLab(perf.trial, "\n".join(CHAPTER) + "\n", truth=perf.truth,
+                    joints=["rhips", "rknee"])
+    ex = lab.explorer
+    assert ex.joints == ["rhips", "rknee"]
+    # no joint lines: the student's angles are against the lab, and so is the truth drawn
+    np.testing.assert_allclose(ex._truth["rknee"], joint_angles(perf.truth.orientation("rknee"))[0])
+    lab.text = lab.text + "joint root\njoint rhips root ZXY\njoint rknee rhips ZXY\n"
+    np.testing.assert_allclose(ex._truth["rknee"], perf.truth.angles("rknee"), atol=1e-9)
+    lab.text = lab.text.replace("joint rknee rhips ZXY", "joint rknee root ZXY")
+    want = joint_angles(perf.truth.orientation("rknee"), "ZXY", perf.truth.orientation("root"))[0]
+    np.testing.assert_allclose(ex._truth["rknee"], want, atol=1e-9)

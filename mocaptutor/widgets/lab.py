@@ -75,7 +75,10 @@ class _LabExplorer(Explorer):
         are rebuilt when that set of joints changes."""
         t0 = time.perf_counter()
         joints = self._default_joints()
-        if joints != self.joints or (enabled and self.plots is None and joints):
+        # what the plots are drawn for: the joints, and each one's parent and sequence
+        key = [(j, getattr(self.script.joint(j), "parent", None), self._sequence(j)) for j in joints]
+        if key != getattr(self, "_plotted", None) or (enabled and self.plots is None and joints):
+            self._plotted = key
             self.joints = joints
             self.sequences = {j: self._sequence(j) for j in joints}
             self._truth = self._truth_angles()
@@ -90,6 +93,30 @@ class _LabExplorer(Explorer):
             self.timings["plots"] = time.perf_counter() - t0
         else:
             self._refresh_plots()
+
+    def _default_joints(self):
+        wanted = self._lab.plot_joints
+        if wanted is None:
+            return super()._default_joints()
+        return [j for j in wanted if j in self.names]
+
+    def _truth_angles(self):
+        """The truth's angles as the script measures them: against the parent its ``joint``
+        line names, else against the lab (as the student's own are)."""
+        if self.truth is None:
+            return None
+        from ..angles import joint_angles
+
+        out = {}
+        have = set(getattr(self.truth, "names", []))
+        for j in self.joints:
+            if j not in have:
+                continue
+            decl = self.script.joint(j) if hasattr(self.script, "joint") else None
+            parent = decl.parent if decl is not None and decl.parent in have else None
+            R_parent = self.truth.orientation(parent) if parent else None
+            out[j] = joint_angles(self.truth.orientation(j), self.sequences.get(j, "ZXY"), R_parent)[0]
+        return out
 
     def _frame_changed(self, frame):
         super()._frame_changed(frame)
@@ -113,6 +140,8 @@ class ScriptLab:
         Size of the 3D view in pixels (the editor is as high).
     plots : bool
         Show angle plots of the script's joints (or of its first three markers).
+    joints : list of str, optional
+        Plot (and read out) these markers' angles, those of them the script makes.
     up : {"auto", "y", "z"}
         Lab axis drawn upwards (see :class:`~mocaptutor.widgets.Explorer`).
     capacity : int
@@ -155,7 +184,7 @@ class ScriptLab:
     """
 
     def __init__(self, trial, text="", *, truth=None, params=None, width=560, height=440,
-                 plots=True, up="auto", capacity=64, run_kwargs=None, debounce_ms=150):
+                 plots=True, joints=None, up="auto", capacity=64, run_kwargs=None, debounce_ms=150):
         import ipywidgets as widgets
 
         import mocaptutor as mt
@@ -167,6 +196,7 @@ class ScriptLab:
         self.run_kwargs = dict(run_kwargs or {})
         self.source = "<lab>"
         self.plots_enabled = bool(plots)
+        self.plot_joints = list(joints) if joints is not None else None
         self.result = None
         self.error = None
         self.warnings = []
