@@ -33,6 +33,8 @@ if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
 from benchmarks.run import RESULTS, load_average, machine  # noqa: E402
+from mocaptutor import load_script  # noqa: E402
+from mocaptutor.paths import script_path  # noqa: E402
 
 FRAMES = 2000
 GOAL_LAST_MS = 50.0
@@ -40,28 +42,12 @@ GOAL_FIRST_MS = 100.0
 MARK_BEGIN = "<!-- script lab: python -m benchmarks.lab --write-results -->"
 MARK_END = "<!-- end of script lab -->"
 
-SCRIPT = """\
-position root RHIP LHIP .5
-orient root RHIP x+ LBAK z+,
-rotate root x+ 45.
-position rhips root RHIP 0
-move rhips 6 0 0
-position rknee RKNE RANK 0
-orient rknee RANK Y- RHIP Z+
-move rknee -2 0 0
-position rankle RANK RKNE 0
-orient rankle RKNE Y+ RHIP Z+
-move rankle -2 0 0.
-orient rhips rknee Y- rankle Z+
-position rknee rhips rknee 0
-move rknee 0 -15 0,
-orient rknee rankle Y- rhips Z-
-position rankle rknee rankle 0
-move rankle 0 -14 0.
-position rtoe rankle rankle 0
-move rtoe 0 0 -6
-move rtoe 0 -1.5 0
-"""
+#: The chapter's 17 lines of the right leg, as printed (chapter_leg.mcs keeps them verbatim),
+#: and three for the toes: 20 lines.
+CHAPTER_LINES = [c.text for c in load_script(script_path("chapter_leg")).commands
+                 if c.target in ("root", "rhips", "rknee", "rankle")]
+SCRIPT = "\n".join(CHAPTER_LINES + ["position rtoe rankle rankle 0", "move rtoe 0 0 -6",
+                                    "move rtoe 0 -1.5 0"]) + "\n"
 #: Which line is edited, and its two versions.
 EDITS = {
     "last": ("move rtoe 0 -1.5 0", "move rtoe 0 -1.6 0"),

@@ -6,20 +6,13 @@ pytest.importorskip("pythreejs")
 pytest.importorskip("anywidget")
 
 import mocaptutor as mt  # noqa: E402
+from mocaptutor.paths import script_path  # noqa: E402
 from mocaptutor.widgets import ScriptLab  # noqa: E402
 
-#: Pass 1 of the chapter's right leg, as printed (13.5.2), one line each.
-CHAPTER = """position root RHIP LHIP .5
-orient root RHIP x+ LBAK z+,
-rotate root x+ 45.
-position rhips root RHIP 0
-move rhips 6 0 0
-position rknee RKNE RANK 0
-orient rknee RANK Y- RHIP Z+
-move rknee -2 0 0
-position rankle RANK RKNE 0
-orient rankle RKNE Y+ RHIP Z+
-move rankle -2 0 0.""".splitlines()
+#: Pass 1 of the chapter's right leg, as printed (13.5.2), one line each (chapter_leg.mcs keeps
+#: the book's lines verbatim).
+CHAPTER = [c.text for c in mt.load_script(script_path("chapter_leg")).pass_commands("1")
+           if c.target in ("root", "rhips", "rknee", "rankle")]
 
 
 @pytest.fixture(scope="module")
@@ -49,6 +42,10 @@ def _type(lab, lines):
         text += line + "\n"
         lab.text = text
     return text
+
+
+def test_the_chapter_lines():
+    assert len(CHAPTER) == 11 and CHAPTER[2] == "rotate root x+ 45." and CHAPTER[-1] == "move rankle -2 0 0."
 
 
 def test_an_empty_lab_has_no_result_and_no_error(lab):

@@ -155,3 +155,13 @@ def explorer_follows_slider(page, artifacts, tag, slider, joint, axis, index=0):
     page.screenshot(path=str(artifacts / f"{tag}-page-after.png"))
     assert changed > 30, f"the canvas did not change after the slider drag ({changed} pixels)"
     assert_no_failure_text(page)
+
+
+def shot_until(canvas, ok, timeout_s=30.0, pause_s=0.4):
+    """Screenshot the canvas until ``ok(png)`` holds or the time is up; return the last one."""
+    deadline = time.monotonic() + timeout_s
+    while True:
+        shot = canvas.screenshot()
+        if ok(shot) or time.monotonic() > deadline:
+            return shot
+        time.sleep(pause_s)

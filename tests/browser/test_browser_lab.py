@@ -18,7 +18,7 @@ import time
 import numpy as np
 import pytest
 
-from checks import assert_no_failure_text, colour_counts, image
+from checks import assert_no_failure_text, colour_counts, image, shot_until
 from conftest import open_notebook, run_all
 
 pytestmark = pytest.mark.browser
@@ -29,15 +29,6 @@ NOTEBOOK = "lab_demo.ipynb"
 def _tripod_pixels(png) -> int:
     c = colour_counts(image(png))
     return c["red"] + c["green"] + c["blue"]
-
-
-def _shot_until(canvas, ok, timeout_s=30.0):
-    deadline = time.monotonic() + timeout_s
-    while True:
-        shot = canvas.screenshot()
-        if ok(shot) or time.monotonic() > deadline:
-            return shot
-        time.sleep(0.4)
 
 
 def _status(page):
@@ -59,7 +50,7 @@ def test_typing_into_the_lab(lab_page, lab_server, artifacts):
     assert canvas.evaluate("c => !!(c.getContext('webgl2') || c.getContext('webgl'))")
     page.wait_for_function("() => document.querySelector('.mt-script-lab .mt-ok') !== null",
                            timeout=60_000)
-    root_only = _shot_until(canvas, lambda png: min(
+    root_only = shot_until(canvas, lambda png: min(
         colour_counts(image(png))[k] for k in ("red", "green", "blue")) > 10)
     (artifacts / "lab-1-root.png").write_bytes(root_only)
     counts = colour_counts(image(root_only))
@@ -77,7 +68,7 @@ def test_typing_into_the_lab(lab_page, lab_server, artifacts):
     def changed_from(ref, least=40):
         return lambda png: int(np.sum(np.abs(image(png) - image(ref)).sum(axis=2) > 60)) > least
 
-    with_hip = _shot_until(canvas, changed_from(root_only))
+    with_hip = shot_until(canvas, changed_from(root_only))
     (artifacts / "lab-2-hip.png").write_bytes(with_hip)
     page.screenshot(path=str(artifacts / "lab-page-2-hip.png"))
     assert changed_from(root_only)(with_hip), "the canvas did not change when rhips was made"
@@ -112,7 +103,7 @@ def test_typing_into_the_lab(lab_page, lab_server, artifacts):
         " return !!e && e.textContent.includes('ran 6 commands'); }", timeout=30_000)
     assert page.locator(".mt-script-lab .mt-error").count() == 0
     assert page.locator(".mt-script-lab .cm-line.mt-error-line").count() == 0
-    fixed = _shot_until(canvas, changed_from(typo))
+    fixed = shot_until(canvas, changed_from(typo))
     (artifacts / "lab-4-fixed.png").write_bytes(fixed)
     page.screenshot(path=str(artifacts / "lab-page-4-fixed.png"))
     assert changed_from(typo)(fixed), "the canvas did not change after the fix"
