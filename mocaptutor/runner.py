@@ -19,7 +19,7 @@ slider re-runs only the commands downstream of it.
 from __future__ import annotations
 
 import difflib
-from dataclasses import replace
+from dataclasses import fields, replace
 
 import numpy as np
 
@@ -28,6 +28,7 @@ from .errors import ScriptError
 from .frame_runner import run_frames
 from .result import Result, SingularReport, Step, _Marker, _value, _versions
 from .script.commands import Chord, Copy, Move, Orient, Position, Rotate, Script
+from .script.expr import Expr
 from .script.parser import parse_script
 from .singular import DEFAULT_TOL, orient_basis, singular_error
 from .trial import Trial
@@ -154,8 +155,10 @@ def run(script, trial: Trial, params: dict | None = None, engine: str = "vector"
     else:
         steps, state, reports = run_frames(script, trial, plan)
         computed = [i for i, *_ in plan]
+    # the angles cached by an earlier run are handed on only within one script: another text may
+    # name other sequences or parents for the same joints
     result = Result(script, trial, values, steps if trace else None, state, reports, engine, trial_in=trial_in,
-                    previous=reuse)
+                    previous=reuse if reuse is not None and reuse.script is script else None)
     result.recomputed = computed
     return result
 
@@ -179,8 +182,14 @@ def _real(trial, name, F):
 def _signature(c):
     """What a command does, apart from its numbers and where it stands in the text: a re-run
     of an edited script re-uses a step only if the command at its index does the same."""
-    return (type(c), c.target, tuple(c.reads()), getattr(c, "a1", None), getattr(c, "a2", None),
-            getattr(c, "axis", None))
+    return (type(c),) + tuple(getattr(c, f.name) for f in fields(c) if f.name not in _PLACE
+                              and not isinstance(getattr(c, f.name), Expr)
+                              and not (isinstance(getattr(c, f.name), tuple)
+                                       and any(isinstance(v, Expr) for v in getattr(c, f.name))))
+
+
+#: Fields of a command that say where it stands, not what it does.
+_PLACE = ("line", "column", "text", "pass_name")
 
 
 def _run_vector(script, trial, plan, keep=True, previous=None):
