@@ -200,3 +200,29 @@ def test_plotted_truth_is_measured_as_the_script_measures(perf):
     lab.text = lab.text.replace("joint rknee rhips ZXY", "joint rknee root ZXY")
     want = joint_angles(perf.truth.orientation("rknee"), "ZXY", perf.truth.orientation("root"))[0]
     np.testing.assert_allclose(ex._truth["rknee"], want, atol=1e-9)
+
+
+def test_the_scene_shows_as_many_markers_as_it_holds(perf):
+    lab = ScriptLab(perf.trial, "\n".join(CHAPTER[:3]) + "\n", plots=False, capacity=2)
+    good = lab.result
+    many = "\n".join(CHAPTER) + "\n"
+    lab.text = many
+    # the scene shows the first markers it has room for; the run itself is kept
+    assert lab.error is None and lab.scene.shown == ["root", "rhips"]
+    assert lab.result is not good and lab.result.names == ["root", "rhips", "rknee", "rankle"]
+
+
+def test_a_view_that_cannot_show_a_run_keeps_the_last_one(perf, monkeypatch):
+    lab = ScriptLab(perf.trial, "\n".join(CHAPTER[:3]) + "\n", plots=False)
+    good = lab.result
+    show = lab.explorer.show
+
+    def broken(script, result):
+        if "rhips" in result.names:
+            raise RuntimeError("no room")
+        return show(script, result)
+
+    monkeypatch.setattr(lab.explorer, "show", broken)
+    lab.text = "\n".join(CHAPTER[:5]) + "\n"
+    assert lab.result is good and lab.scene.shown == ["root"]
+    assert "cannot show this run" in lab.error.message and "no room" in lab.status.value

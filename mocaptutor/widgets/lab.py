@@ -289,10 +289,17 @@ class ScriptLab:
             self._failed(ScriptError(f"{type(exc).__name__}: {exc}", source=self.source), t0)
             return
         self.timings["run"] = time.perf_counter() - t1
+        ex = self.explorer
+        try:
+            ex.show(script, result)
+        except Exception as exc:  # noqa: BLE001 - the view could not show it: say so, keep the last
+            if self.result is not None:
+                ex.show(self.result.script, self.result)
+            self._failed(ScriptError(f"cannot show this run: {type(exc).__name__}: {exc}",
+                                     source=self.source), t0)
+            return
         self.result, self.error = result, None
         self.counters["runs"] += 1
-        ex = self.explorer
-        ex.show(script, result)
         self.timings["scene"] = ex.timings["scene"]
         t1 = time.perf_counter()
         self.joint_errors = joint_errors(result, self.truth) if self.truth is not None else {}
