@@ -226,3 +226,15 @@ def test_a_view_that_cannot_show_a_run_keeps_the_last_one(perf, monkeypatch):
     lab.text = "\n".join(CHAPTER[:5]) + "\n"
     assert lab.result is good and lab.scene.shown == ["root"]
     assert "cannot show this run" in lab.error.message and "no room" in lab.status.value
+
+
+def test_typing_makes_no_new_widgets_once_the_plots_exist(perf):
+    from mocaptutor.widgets import widget_count
+
+    lab = ScriptLab(perf.trial, "\n".join(CHAPTER[:3]) + "\n")
+    image = lab.explorer.plots.image
+    n = widget_count()
+    _type(lab, CHAPTER)                  # the plotted joints change twice on the way
+    assert lab.explorer.joints == ["root", "rhips", "rknee"]
+    assert lab.explorer.plots.image is image and lab.explorer.plots_box.children == (image,)
+    assert widget_count() == n

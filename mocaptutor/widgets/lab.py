@@ -39,6 +39,14 @@ from .plots import AnglePlots
 __all__ = ["ScriptLab"]
 
 
+def _close(widget):
+    """Close a widget and its layout (both are models in the kernel and the browser)."""
+    layout = getattr(widget, "layout", None)
+    widget.close()
+    if layout is not None:
+        layout.close()
+
+
 class _LabExplorer(Explorer):
     """The explorer's pieces, shown for whatever script the lab ran last."""
 
@@ -82,11 +90,18 @@ class _LabExplorer(Explorer):
             self.joints = joints
             self.sequences = {j: self._sequence(j) for j in joints}
             self._truth = self._truth_angles()
+            image = self.plots.image if self.plots is not None else None
             self.plots = None
             if enabled and joints:
                 angles, singular = self._angles()
                 self.plots = AnglePlots(joints, self.time, angles, sequences=self.sequences,
                                         truth=self._truth, singular=singular, frame=self.frame)
+                if image is not None:  # one image widget for every set of joints
+                    _close(self.plots.image)
+                    self.plots.image = image
+                    self.plots.redraw()
+            elif image is not None:
+                _close(image)
             if self.plots_box is not None:
                 self.plots_box.children = (self.plots.image,) if self.plots is not None else ()
             self._update_readout()
