@@ -238,3 +238,14 @@ def test_typing_makes_no_new_widgets_once_the_plots_exist(perf):
     assert lab.explorer.joints == ["root", "rhips", "rknee"]
     assert lab.explorer.plots.image is image and lab.explorer.plots_box.children == (image,)
     assert widget_count() == n
+
+
+def test_the_error_table_is_in_the_trials_units():
+    perf = mt.synth.perform("walk", seconds=0.5, rate=40, seed=5, units="mm")
+    text = "units in\n" + "\n".join(CHAPTER[:5]).replace("move rhips 6", "move rhips 7") + "\n"
+    lab = ScriptLab(perf.trial, text, truth=perf.truth, plots=False)
+    assert lab.result.units == "in" and "distance (mm)" in lab.truth_readout.value
+    e = lab.joint_errors["rhips"].position        # inches, as the script runs
+    rms_mm = float(np.sqrt(np.mean(e ** 2))) * 25.4
+    assert rms_mm == pytest.approx(25.4, abs=0.01)    # an inch too far out
+    assert f"{rms_mm:.2f}" in lab.truth_readout.value

@@ -20,7 +20,7 @@ What the student sees, and the same from Python:
 - only the commands from the first changed line on are computed again (``previous=`` of
   :func:`mocaptutor.run`; :attr:`Result.recomputed` lists them);
 - with ``truth=`` the true joints are faint tripods and a table gives each joint's error:
-  distance in the trial's (the script's) units and the angle between the frames in degrees.
+  distance in the trial's units and the angle between the frames in degrees.
 """
 from __future__ import annotations
 
@@ -187,7 +187,8 @@ class ScriptLab:
     truth_readout : ipywidgets.HTML
         Per-joint errors against the truth (class ``mt-truth-errors``).
     joint_errors : dict of str to JointError
-        The errors behind that table, per frame (empty without a truth).
+        The errors behind that table, per frame, in the script's units (empty without a
+        truth); the table shows distances in the trial's units.
     counters : dict of str to int
         ``edits``, ``runs`` (that worked), ``errors``.
     timings : dict of str to float
@@ -365,11 +366,16 @@ class ScriptLab:
         if not self.joint_errors:
             self.truth_readout.value = ""
             return
+        from ..trial import unit_scale
+
         i = self.explorer.frame
-        units = html.escape(str(self.result.units or ""))
+        units = self.trial.units or self.result.units
+        scale = unit_scale(self.result.units, units) if self.result.units and units else 1.0
+        units = html.escape(str(units or ""))
         rows = []
         with np.errstate(invalid="ignore"):
             for name, e in self.joint_errors.items():
+                e = type(e)(e.position * scale, e.angle)   # in the trial's units
                 rms_p = np.sqrt(np.nanmean(e.position ** 2)) if np.isfinite(e.position).any() else np.nan
                 rms_a = np.sqrt(np.nanmean(e.angle ** 2)) if np.isfinite(e.angle).any() else np.nan
                 rows.append(
