@@ -25,7 +25,7 @@ from __future__ import annotations
 
 import difflib
 import itertools
-from dataclasses import dataclass
+from dataclasses import dataclass, fields, replace
 
 import numpy as np
 
@@ -34,6 +34,7 @@ from .errors import ScriptError
 from .frame_runner import run_frames
 from .result import Result, SingularReport, Step
 from .script.commands import Chord, Copy, Move, Orient, Position, Rotate, Script
+from .script.expr import Expr
 from .script.parser import as_script
 from .singular import DEFAULT_TOL, report
 from .trial import Trial
@@ -153,7 +154,9 @@ def run(script, trial: Trial, params: dict | None = None, engine: str = "vector"
     trace : bool
         Keep every command's output (needed for ``after=`` and for ``previous=``).
     previous : Result, optional
-        An earlier run of the same script on the same trial: unchanged commands are reused.
+        An earlier run on the same trial (of this script, or of an earlier version of its
+        text in the same units): a command is re-used when the command at the same index
+        does the same with the same numbers on unchanged inputs.
 
     Returns
     -------
@@ -184,14 +187,17 @@ def run(script, trial: Trial, params: dict | None = None, engine: str = "vector"
     reuse = None
     if engine == "vector":
         reuse = previous if (previous is not None and previous.trace is not None
-                             and previous.script is script and previous.input_trial is trial_in) else None
+                             and previous.input_trial is trial_in
+                             and (previous.script is script or previous.script.units == script.units)) else None
         steps, markers, reports, computed = _run_vector(script, trial, plan, keep=trace or reuse is not None,
                                                         previous=reuse)
     else:
         steps, markers, reports = run_frames(script, trial, plan)
         computed = [pl.index for pl in plan]
+    # the angles cached by an earlier run are handed on only within one script: another text may
+    # name other sequences or parents for the same joints
     result = Result(script, trial, values, steps if trace else None, markers, reports, engine,
-                    input_trial=trial_in, previous=reuse)
+                    input_trial=trial_in, previous=reuse if reuse is not None and reuse.script is script else None)
     result.recomputed = computed
     return result
 
@@ -204,6 +210,19 @@ def _frozen(marker, new_singular):
     for a in (*marker, new_singular):
         if a.flags.writeable:
             a.flags.writeable = False
+
+
+def _signature(c):
+    """What a command does, apart from its numbers and where it stands in the text: a re-run
+    of an edited script re-uses a step only if the command at its index does the same."""
+    return (type(c),) + tuple(getattr(c, f.name) for f in fields(c) if f.name not in _PLACE
+                              and not isinstance(getattr(c, f.name), Expr)
+                              and not (isinstance(getattr(c, f.name), tuple)
+                                       and any(isinstance(v, Expr) for v in getattr(c, f.name))))
+
+
+#: Fields of a command that say where it stands, not what it does.
+_PLACE = ("line", "column", "text", "pass_name")
 
 
 def _run_vector(script, trial, plan, keep=True, previous=None):
@@ -226,11 +245,12 @@ def _run_vector(script, trial, plan, keep=True, previous=None):
     for pl in plan:
         c = pl.command
         ins = [get(n) for n in c.reads()]
-        key = (pl.nums, pl.policy, pl.tol, tuple(versions[n] for n in c.reads()))
+        key = (_signature(c), pl.nums, pl.policy, pl.tol, tuple(versions[n] for n in c.reads()))
         old = prev_steps.get(pl.index)
         if old is not None and old.key == key:
             m, new, version = old.marker, old.new_singular, old.version
-            reports.extend(r for r in previous.reports if r.line == c.line and r.marker == c.target)
+            reports.extend(replace(r, line=c.line, text=c.text) for r in previous.reports
+                           if r.line == old.command.line and r.marker == c.target)
         else:
             m, new = BLOCKS[type(c)](pl, ins)
             new = none if new is None else new
