@@ -1,18 +1,20 @@
 """Start-up and batch figures: how long until the first trial is read, and trials per second.
 
-4. *Start-up*: wall time of a fresh ``python -c`` that imports mocaptutor and
+6. *Start-up*: wall time of a fresh ``python -c`` that imports mocaptutor and
    reads one shipped trial (``mt.read_c3d`` on the synthetic walk), against
    ``python -c pass`` on the same interpreter; also ``import numpy`` (which
    any reading of a trial needs) and ``import mocaptutor`` alone. Each is run many times in turn; the figures are the best (the rest
    were slowed by something else) and the median. The goal is on the best
    difference of wall times; the CPU time of the child (user + system, from
    ``os.wait4``) is shown beside it, since on a busy machine it says more.
-5. *Batches*: ``mocaptutor -q run SCRIPT GROUP -o DIR --jobs N``, the command
+7. *Batches*: ``mocaptutor -q run SCRIPT GROUP -o DIR --jobs N``, the command
    as a user types it (start-up and worker processes included), on the shipped
    synthetic trials (``chapter_leg``, 8 trials) and the shipped Plug-in Gait
    trials (``chapter_on_pig_markers``, 4 trials), at ``--jobs`` 1 and 2:
-   trials per second from the best wall time, and the time spent in the
-   trials themselves (the ``seconds`` column of the summary CSV, added up).
+   trials per second from the best wall time, the trials written (the
+   Frankenstein pose is refused: no output is defined in any of its frames),
+   and the time spent in the trials themselves (the ``seconds`` column of the
+   summary CSV, added up).
 """
 from __future__ import annotations
 
@@ -34,13 +36,14 @@ BATCHES = (("synthetic", "chapter_leg", "synthetic"), ("real (Plug-in Gait)", "c
                                                        "btk_pig_lowerbody"))
 
 TABLES = {
-    "startup": ("4. Start-up: a fresh Python that imports mocaptutor and reads a trial", [
+    "startup": ("6. Start-up: a fresh Python that imports mocaptutor and reads a trial", [
         ("what", "command", "{}"), ("best_s", "best s", "{:.3f}"), ("median_s", "median s", "{:.3f}"),
         ("over_best_s", "over `pass`, best", "{:.3f}"), ("over_median_s", "over `pass`, median", "{:.3f}"),
         ("cpu_best_s", "CPU s, best", "{:.3f}"), ("cpu_over_best_s", "CPU over `pass`", "{:.3f}"),
         ("runs", "runs", "{}")]),
-    "batch": ("5. Batches: mocaptutor run over the shipped trials", [
-        ("set", "trials", "{}"), ("script", "script", "{}"), ("n", "n", "{}"), ("jobs", "--jobs", "{}"),
+    "batch": ("7. Batches: mocaptutor run over the shipped trials", [
+        ("set", "trials", "{}"), ("script", "script", "{}"), ("n", "n", "{}"), ("ok", "written", "{}"),
+        ("jobs", "--jobs", "{}"),
         ("best_s", "wall s", "{:.2f}"), ("trials_per_s", "trials/s", "{:.2f}"),
         ("in_trials_s", "in the trials s", "{:.2f}"), ("runs", "runs", "{}")]),
 }
@@ -53,11 +56,11 @@ def _env():
     return env
 
 
-def _wall(cmd, env, cwd) -> float:
-    return _timed(cmd, env, cwd)[0]
+def _wall(cmd, env, cwd, ok=(0,)) -> float:
+    return _timed(cmd, env, cwd, ok)[0]
 
 
-def _timed(cmd, env, cwd):
+def _timed(cmd, env, cwd, ok=(0,)):
     """(wall seconds, CPU seconds: user + system) of a child process run to its end."""
     t0 = time.perf_counter()
     proc = subprocess.Popen(cmd, env=env, cwd=cwd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
@@ -69,7 +72,7 @@ def _timed(cmd, env, cwd):
     else:  # no rusage of a child here: CPU time unknown
         proc.wait()
         wall, cpu = time.perf_counter() - t0, float("nan")
-    if proc.returncode:
+    if proc.returncode not in ok:
         raise subprocess.CalledProcessError(proc.returncode, cmd)
     return wall, cpu
 
@@ -114,11 +117,13 @@ def batches(runs: int = 3, jobs=(1, 2), log=print) -> list:
                     out = Path(tmp) / f"{group}-{j}-{k}"
                     cmd = [sys.executable, "-m", "mocaptutor.cli", "-q", "run", script, group, "-o", str(out),
                            "--jobs", str(j)]
-                    walls.append(_wall(cmd, env, tmp))
+                    walls.append(_wall(cmd, env, tmp, ok=(0, 3)))  # 3: some trial refused (see "ok")
                     with open(out / "summary.csv", newline="") as f:
-                        inside.append(sum(float(r["seconds"]) for r in csv.DictReader(f)))
+                        table = list(csv.DictReader(f))
+                    inside.append(sum(float(r["seconds"]) for r in table))
+                    written = sum(r["status"] == "ok" for r in table)
                 best = min(walls)
-                rows.append({"set": label, "script": script, "n": n, "jobs": j, "best_s": best,
+                rows.append({"set": label, "script": script, "n": n, "ok": written, "jobs": j, "best_s": best,
                              "trials_per_s": n / best, "in_trials_s": min(inside), "runs": runs})
                 log(f"batch {label} --jobs {j}: {n / best:.2f} trials/s")
     return rows

@@ -19,9 +19,8 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
-import numpy as np
 
-from .errors import DataError, MocaptutorError, ScriptError
+from .errors import DataError, MocaptutorError, ScriptError, SingularError
 
 __all__ = ["Job", "TrialSummary", "run_batch", "process", "write_summary"]
 
@@ -44,6 +43,11 @@ class Job:
         Singular policy and tolerance overriding the script's.
     options : tuple of (str, value)
         Writer options: ``order``, ``scale``, ``up``, ``fill`` (BVH), ``axis_length`` (C3D).
+    static : str or None
+        Path of a static trial for the script's static step (:func:`mocaptutor.run`'s ``static=``);
+        the summary's notes then start with the parameter table.
+    param_units : str
+        Unit of the angle parameters stored in the trials (``'rad'`` or ``'deg'``).
     """
 
     script: str
@@ -53,6 +57,8 @@ class Job:
     singular: str | None = None
     tol: float | None = None
     options: tuple = ()
+    static: str | None = None
+    param_units: str = "rad"
 
     @property
     def name(self) -> str:
@@ -75,15 +81,19 @@ class TrialSummary:
     seconds : float
         Wall time to read, run and write.
     undefined : dict of str to int
-        Per virtual marker (in order of creation), frames where its position or
-        orientation is undefined (NaN).
+        Per output (each joint with a parent and each named ``angles`` output; the
+        virtual markers when the script has neither: :mod:`mocaptutor.undefined`),
+        the frames where it is undefined (NaN).
     singular : dict of str to int
         Per ``orient`` or ``chord`` command, keyed ``'LINE:MARKER'``, the frames it
         found singular (whatever the policy then did with them).
     undefined_frames : int
-        Frames where any virtual marker is undefined.
+        Frames where any output is undefined.
     notes : list of str
-        One line per singular report (:class:`~mocaptutor.result.SingularReport`).
+        What to print before the summary line, each naming the trial: the parameter
+        table (with a static trial), the parameters' notes and warnings, one line per
+        singular report (:class:`~mocaptutor.result.SingularReport`), and a warning for
+        each output undefined in more than 10% of the frames.
     error : str or None
         The error message when the trial failed (nothing was written).
     error_kind : str or None
@@ -118,6 +128,13 @@ class TrialSummary:
         return s + f" -> {self.output} ({self.seconds:.2f} s)"
 
 
+class _OptionError(ScriptError):
+    """A writer option that cannot be (an impossible BVH rotation order): a usage error."""
+
+    def __str__(self):
+        return self.message
+
+
 def _write(result, job: Job) -> None:
     from .io import write_bvh, write_c3d, write_csv
 
@@ -129,7 +146,7 @@ def _write(result, job: Job) -> None:
         try:
             write_bvh(result, job.output, inputs=inputs, **bvh)
         except ValueError as exc:  # an impossible rotation order: the option, not the data
-            raise ScriptError(str(exc), source=job.output) from None
+            raise _OptionError(str(exc)) from None
     elif ext == ".csv":
         write_csv(result, job.output, inputs=inputs)
     elif ext == ".c3d":
@@ -138,23 +155,34 @@ def _write(result, job: Job) -> None:
         raise DataError(f"{job.output}: unknown output format; use .c3d, .bvh or .csv")
 
 
-def _summarise(result, script, summary: TrialSummary) -> None:
-    F = result.n_frames
-    summary.frames = F
-    bad_any = np.zeros(F, dtype=bool)
-    for name in result.names:
-        p, R = result.position(name), result.orientation(name)
-        bad = ~np.isfinite(p).all(axis=1) | ~np.isfinite(R).all(axis=(1, 2))
-        summary.undefined[name] = int(bad.sum())
-        bad_any |= bad
+def _summarise(result, script, summary: TrialSummary, show_table: bool) -> None:
+    """Fill in the summary from the result; DataError when an output is undefined in every frame."""
+    import textwrap
+
+    from .undefined import WARN_FRACTION, undefined_counts, undefined_outputs
+
+    name = summary.trial
+    summary.frames = result.n_frames
+    summary.undefined, bad_any = undefined_counts(result)
     summary.undefined_frames = int(bad_any.sum())
     for c in script.commands:
         if c.kind in ("orient", "chord"):
             summary.singular.setdefault(f"{c.line}:{c.target}", 0)
+    setup = result.setup
+    if show_table:
+        summary.notes.append(f"{name}: parameters\n" + textwrap.indent(setup.table_text(), "  "))
+    summary.notes += [f"{name}: note: {n}" for n in setup.notes]
+    summary.notes += [f"{name}: warning: {w}" for w in setup.warnings]
     for rep in result.reports:
         key = f"{rep.line}:{rep.marker}"
         summary.singular[key] = summary.singular.get(key, 0) + len(rep.frames)
-        summary.notes.append(f"{summary.trial}: {Path(script.source).name}: {rep}")
+        summary.notes.append(f"{name}: {Path(script.source).name}: {rep}")
+    undefined = undefined_outputs(result)
+    summary.notes += [f"{name}: warning: {u}" for u in undefined if not u.everywhere and u.fraction > WARN_FRACTION]
+    dead = [u for u in undefined if u.everywhere]
+    if dead:
+        more = f" (and {len(dead) - 1} more output{'s' if len(dead) > 2 else ''})" if len(dead) > 1 else ""
+        raise DataError(f"{summary.source}: {dead[0]}{more}; nothing written")
 
 
 def process(job: Job, raise_errors: bool = False) -> TrialSummary:
@@ -178,15 +206,18 @@ def process(job: Job, raise_errors: bool = False) -> TrialSummary:
     t0 = time.perf_counter()
     try:
         script = load_script(job.script)
+        static = read_c3d(job.static) if job.static else None
         trial = read_c3d(job.trial)
-        result = run(script, trial, params=dict(job.params), singular=job.singular, tol=job.tol)
-        _summarise(result, script, summary)
+        result = run(script, trial, params=dict(job.params), singular=job.singular, tol=job.tol,
+                     static=static, param_units=job.param_units)
+        _summarise(result, script, summary, show_table=static is not None)
         _write(result, job)
     except (MocaptutorError, OSError) as exc:
         if raise_errors:
             raise
         summary.error = str(exc) if not isinstance(exc, OSError) else f"{exc.filename or job.output}: {exc.strerror or exc}"
-        summary.error_kind = "script" if isinstance(exc, ScriptError) else "data"
+        # a singular frame under the error policy is a property of the data, as for --fill report
+        summary.error_kind = "script" if isinstance(exc, ScriptError) and not isinstance(exc, SingularError) else "data"
     summary.seconds = time.perf_counter() - t0
     return summary
 

@@ -20,10 +20,10 @@ It is written atomically and never over the script or the trial.
 from __future__ import annotations
 
 import argparse
+import math
 import os
+import re
 import sys
-
-import numpy as np
 
 from .errors import DataError
 
@@ -55,8 +55,8 @@ def _bounds(text):
     name, value = _pair(text, "LO:HI")
     lo, sep, hi = value.partition(":")
     try:
-        lo = float(lo) if lo.strip() else -np.inf
-        hi = float(hi) if hi.strip() else np.inf
+        lo = float(lo) if lo.strip() else -math.inf
+        hi = float(hi) if hi.strip() else math.inf
     except ValueError:
         raise argparse.ArgumentTypeError(f"bounds of {name} must be LO:HI numbers, got {value!r}") from None
     if not sep or not lo < hi:
@@ -72,12 +72,18 @@ def _centre(text):
     return name, markers
 
 
+def plain_text(rst: str) -> str:
+    """reStructuredText markup (````code````, ``:func:`name```) as plain text, for ``--help``."""
+    text = re.sub(r":[a-z]+:`~?([^`]+)`", r"\1", rst)
+    return text.replace("``", "")
+
+
 def add_calibrate_command(subparsers):
     """Add ``calibrate`` to an argparse sub-parsers object; returns the handler ``handler(args) -> int``."""
     p = subparsers.add_parser(
         "calibrate",
         help="find script parameters from a known pose or from motion (13.5.6) and write a fitted script",
-        description=__doc__.split("\n\n", 1)[1],
+        description=plain_text(__doc__.split("\n\n", 1)[1]),
         epilog=EXAMPLES,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
@@ -106,6 +112,8 @@ def add_calibrate_command(subparsers):
 
 
 def _known(args, trial_path, n_frames):
+    import numpy as np
+
     known = args.known or ["zero"]
     if known == ["zero"]:
         return None
@@ -133,6 +141,8 @@ def _known(args, trial_path, n_frames):
 
 
 def _notes_pose(fit, args):
+    import numpy as np
+
     notes = [
         "Parameters fitted so that the processed angles match a known pose",
         "(least squares over frames and joints, scipy.optimize.least_squares).",
@@ -169,8 +179,8 @@ def _notes_self(sc, args):
                      f"{e.n} values)")
     for j, c in sc.centres.items():
         notes.append(f"  {j}: functional centre in the {c.proximal} frame, sphere "
-                     f"{C._vec(c.sphere)}"
-                     + (f", SCoRE {C._vec(c.score)}" if c.score is not None else ""))
+                     f"{C.vec(c.sphere)}"
+                     + (f", SCoRE {C.vec(c.score)}" if c.score is not None else ""))
     offs = [k for k in sc.values if k not in sc.lengths]
     if offs:
         notes.append(f"  offsets from the {sc.method} centres: "
@@ -191,13 +201,13 @@ def cmd_calibrate(args) -> int:
     args.script = resolve_script(args, args.script)
     args.trial = resolve_trial(args, args.trial)
     if not os.path.isfile(args.script):
-        raise mt.ScriptError(f"{args.script}: no such script file")
+        raise mt.ScriptError("no such script file", source=args.script)
     refuse_overwrite(args.output, [args.script, args.trial])
     script = mt.load_script(args.script)
     for name in list(dict(args.param)) + list(dict(args.bounds)) + list(args.free or []):
         if name not in script.params:
-            raise mt.ScriptError(f"{args.script}: no parameter {name!r} (the script has: "
-                                 f"{', '.join(script.params) or 'none'})")
+            raise mt.ScriptError(f"no parameter {name!r} (the script has: "
+                                 f"{', '.join(script.params) or 'none'})", source=args.script)
     trial = read_c3d(args.trial)
     start = dict(args.param)
     if args.method == "pose":

@@ -8,19 +8,23 @@ not a file here may name a shipped one; a file always wins. Each sub-command is 
 that adds its arguments and returns the function that carries it out; adding
 one means writing one such function.
 
-Exit status: 0 ok, 1 ``check`` found something, 2 usage or script error,
-3 data error (unreadable trial, output refused...), 4 internal error (a bug:
-rerun with ``--debug`` for the traceback). Errors are one line on stderr.
+Exit status, one per condition: 0 ok (warnings included), 1 ``check`` found an
+error (or a warning, with ``--strict``), 2 usage or script error, 3 data error
+(unreadable trial, output refused, frames or outputs undefined: a singular frame
+under ``--singular error``, ``--fill report``, an output undefined in every
+frame), 4 internal error (a bug: rerun with ``--debug`` for the traceback).
+Errors are one line on stderr.
 """
 from __future__ import annotations
 
 import argparse
+import math
 import os
 import sys
 import textwrap
 from pathlib import Path
 
-from .errors import DataError, MocaptutorError, ScriptError
+from .errors import DataError, MocaptutorError, ScriptError, SingularError
 
 OK, FINDINGS, USAGE, DATA, INTERNAL = 0, 1, 2, 3, 4
 
@@ -40,8 +44,9 @@ EPILOG = textwrap.dedent(
     environment: MOCAPTUTOR_DATA=DIR uses DIR (laid out like the shipped data: scripts/,
     synthetic/, real/) instead of the data inside the package
 
-    exit status: 0 ok, 1 check found something, 2 usage or script error,
-    3 data error, 4 internal error (rerun with --debug)
+    exit status: 0 ok, 1 check found an error (or a warning with --strict),
+    2 usage or script error, 3 data error (also: frames or outputs undefined),
+    4 internal error (rerun with --debug)
     """
 )
 
@@ -76,6 +81,34 @@ def _param(text: str):
         raise argparse.ArgumentTypeError(f"value of {name.strip()} must be a number, got {value!r}") from None
 
 
+def _number(kind):
+    """An argparse type: a finite float that is ``positive``, ``nonneg`` (>= 0) or a ``sine`` in (0, 1)."""
+    def parse(text):
+        try:
+            v = float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+        ok = {"positive": v > 0, "nonneg": v >= 0, "sine": 0 < v < 1}[kind] and math.isfinite(v)
+        if not ok:
+            want = {"positive": "a finite number > 0", "nonneg": "a finite number >= 0",
+                    "sine": "a sine between 0 and 1 (e.g. 0.001); 0, negative or NaN would never "
+                            "flag a singular frame"}[kind]
+            raise argparse.ArgumentTypeError(f"expected {want}, got {text!r}")
+        return v
+    parse.__name__ = kind + " number"
+    return parse
+
+
+def _count(text):
+    try:
+        v = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
+    if v < 0:
+        raise argparse.ArgumentTypeError(f"expected a whole number >= 0, got {text!r}")
+    return v
+
+
 @subcommand
 def add_run(sub):
     p = sub.add_parser(
@@ -103,16 +136,24 @@ def add_run(sub):
                    help="format of the files written into a directory (default c3d)")
     p.add_argument("--param", action="append", type=_param, default=[], metavar="NAME=VALUE",
                    help="set a script parameter (repeatable)")
+    p.add_argument("--static", default=None, metavar="STATIC",
+                   help="a static (standing) trial: what the script's static step needs (the Plug-in Gait "
+                   "foot offsets, FlatFoot) is measured on it and used for every TRIAL; prints where each "
+                   "parameter came from")
+    p.add_argument("--param-units", choices=("rad", "deg"), default="rad",
+                   help="unit of the angle parameters stored in the trials' PROCESSING groups (Vicon "
+                   "Workstation stores the static foot offsets in degrees: deg; default rad)")
     p.add_argument("--singular", choices=("flag", "hold", "error"), default=None,
                    help="policy for singular orient frames, overriding the script's")
-    p.add_argument("--tol", type=float, default=None, help="singular tolerance (sine), overriding the script's")
+    p.add_argument("--tol", type=_number("sine"), default=None,
+                   help="singular tolerance (a sine in (0, 1)), overriding the script's")
     p.add_argument("--order", default="ZXY", help="BVH rotation channel order (default ZXY)")
     p.add_argument("--up", choices=("y", "z"), default="y", help="the lab's up axis, for BVH (default y)")
-    p.add_argument("--scale", type=float, default=1.0, help="BVH length scale (default 1)")
+    p.add_argument("--scale", type=_number("positive"), default=1.0, help="BVH length scale (default 1)")
     p.add_argument("--fill", choices=("hold", "interpolate", "report"), default="hold",
                    help="BVH frames with an undefined pose: hold the last good one, interpolate, "
                    "or report them as an error (default hold)")
-    p.add_argument("--axis-length", type=float, default=None,
+    p.add_argument("--axis-length", type=_number("positive"), default=None,
                    help="length of the C3D axis-tip points in the script's units (default 100 mm)")
     add_batch_options(p)
     return cmd_run
@@ -130,6 +171,9 @@ def _outputs(args, trials, stem, force_dir=False):
         return [out], False
     if out.exists() and not out.is_dir():
         raise UsageError(f"{args.output}: several trials need a directory as output")
+    if not out.is_dir() and not args.output.endswith(os.sep) and out.suffix.lower() in (".c3d", ".bvh", ".csv"):
+        raise UsageError(f"{args.output}: {len(trials)} trials cannot go to one {out.suffix} file; give a "
+                         f"directory (e.g. -o results/ --format {out.suffix[1:].lower()}) or one trial")
     fmt = args.format or "c3d"
     names = [out / f"{Path(t).stem}-{stem}.{fmt}" for t in trials]
     dup = {n.name for n in names if names.count(n) > 1}
@@ -173,12 +217,14 @@ def add_check(sub):
         "check",
         help="lint a script: syntax, markers missing from a trial, unused parameters, book punctuation",
         description="Print one 'file:line:col: severity: message' line per finding. "
-        "Exit status 1 when there is any finding, 0 when there is none.",
+        "Exit status 1 when there is an error (the script does not parse, or the trial lacks a "
+        "marker it reads), 0 when there are only warnings or nothing; with --strict warnings count too.",
         epilog="example:\n  mocaptutor check chapter_leg --trial walk\n",
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     p.add_argument("script", help="script file (.mcs), or a shipped script's name")
     p.add_argument("--trial", default=None, help="C3D trial (or a shipped trial's name) whose markers the script must find")
+    p.add_argument("--strict", action="store_true", help="exit 1 on warnings too")
     return cmd_check
 
 
@@ -195,9 +241,31 @@ def cmd_check(args) -> int:
         raise UsageError(f"{args.script}: cannot read: {exc}") from None
     trial = read_c3d(resolve_trial(args, args.trial)) if args.trial else None
     findings = mt.lint(text, trial=trial, source=args.script)
+    if trial is not None and not any(f.severity == "error" for f in findings):
+        findings += _run_findings(mt.parse_script(text, source=args.script), trial)
     for f in findings:
         print(f"{args.script}:{f.line}:{f.column}: {f.severity}: {f.message}")
-    return FINDINGS if findings else OK
+    failing = findings if args.strict else [f for f in findings if f.severity == "error"]
+    return FINDINGS if failing else OK
+
+
+def _run_findings(script, trial) -> list:
+    """What running the script on the trial shows: implausible parameters, undefined outputs."""
+    import mocaptutor as mt
+    from .script.commands import Lint
+    from .undefined import WARN_FRACTION, undefined_outputs
+
+    try:
+        result = mt.run(script, trial)
+    except ScriptError as exc:
+        return [Lint(exc.line, exc.column, exc.message, "error", script.source)]
+    out = [Lint(0, 0, w, "warning", script.source) for w in result.setup.warnings]
+    for u in undefined_outputs(result):
+        if u.everywhere:
+            out.append(Lint(u.line, 1, str(u), "error", script.source))
+        elif u.fraction > WARN_FRACTION:
+            out.append(Lint(u.line, 1, str(u), "warning", script.source))
+    return out
 
 
 # --------------------------------------------------------------------------- info
@@ -215,44 +283,10 @@ def add_info(sub):
     return cmd_info
 
 
-def trial_info(trial) -> str:
-    """A plain-text description of a trial (what ``mocaptutor info`` prints)."""
-    F = trial.n_frames
-    last = trial.first_frame + F - 1
-    lines = [
-        f"file:        {trial.source}",
-        f"frames:      {F} (C3D frames {trial.first_frame}-{last}), {F / trial.rate:.3f} s",
-        f"rate:        {trial.rate:g} Hz",
-        f"units:       {trial.units}",
-    ]
-    if trial.prefix:
-        lines.append(f"prefix:      {trial.prefix} (stripped from the labels)")
-    gaps = trial.gaps()
-    with_gaps = sum(1 for v in gaps.values() if v)
-    lines.append(f"markers:     {len(trial.markers)} ({with_gaps} with gaps)")
-    width = max((len(k) for k in gaps), default=4)
-    for name, n in gaps.items():
-        lines.append(f"  {name:<{width}}  gaps {n:5d} frames" + ("" if n == 0 else f" ({100 * n / max(F, 1):.0f}%)"))
-    if trial.outputs:
-        lines.append(f"outputs:     {len(trial.outputs)} (model outputs, not positions)")
-        lines.append(textwrap.fill(" ".join(trial.outputs), width=88, initial_indent="  ", subsequent_indent="  "))
-    if trial.subject:
-        lines.append(f"subject:     {len(trial.subject)} parameters")
-        for k, v in trial.subject.items():
-            lines.append(f"  {k} = {v:g}")
-    if trial.events:
-        lines.append(f"events:      {len(trial.events)}")
-        for e in trial.events:
-            ctx = f"{e.context} " if e.context else ""
-            frame = int(round(e.time * trial.rate)) + 1
-            lines.append(f"  {e.time:9.3f} s  frame {frame:6d}  {ctx}{e.label}")
-    return "\n".join(lines)
-
-
 def cmd_info(args) -> int:
     from .io import read_c3d
 
-    print(trial_info(read_c3d(resolve_trial(args, args.trial))))
+    print(read_c3d(resolve_trial(args, args.trial)).info())
     return OK
 
 
@@ -269,11 +303,16 @@ def add_synth(sub):
     )
     p.add_argument("motion", help="motion name (walk, squat, straight_leg, ...)")
     p.add_argument("-o", "--output", required=True, help="C3D file to write")
-    p.add_argument("--seconds", type=float, default=None)
-    p.add_argument("--rate", type=float, default=120.0, help="frames per second (default 120)")
-    p.add_argument("--noise-mm", type=float, default=0.0, help="Gaussian noise, mm (default 0)")
-    p.add_argument("--markers", choices=("full", "cluster", "both"), default="full")
-    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--seconds", type=_number("positive"), default=None,
+                   help="duration in seconds (default: the motion's own, e.g. 2 for walk)")
+    p.add_argument("--rate", type=_number("positive"), default=120.0, help="frames per second (default 120)")
+    p.add_argument("--noise-mm", type=_number("nonneg"), default=0.0,
+                   help="Gaussian noise, standard deviation per coordinate, mm (default 0)")
+    p.add_argument("--markers", choices=("full", "cluster", "both"), default="full",
+                   help="marker set: full (one marker per landmark), cluster (rigid clusters) or both "
+                   "(default full)")
+    p.add_argument("--seed", type=_count, default=0,
+                   help="random seed, a whole number >= 0 (default 0); the same seed gives the same trial")
     return cmd_synth
 
 
@@ -289,8 +328,6 @@ def cmd_synth(args) -> int:
         raise UsageError(f"unknown motion {args.motion!r}; choose one of {', '.join(sorted(MOTIONS))}")
     if not args.output.lower().endswith(".c3d"):
         raise UsageError(f"{args.output}: the output must be a .c3d file")
-    if not args.rate > 0:
-        raise UsageError(f"--rate must be positive, got {args.rate:g}")
     perf = perform(args.motion, seconds=args.seconds, rate=args.rate, noise_mm=args.noise_mm,
                                 markers=args.markers, seed=args.seed)
     with atomic_output(args.output, suffix=".c3d") as tmp:
@@ -398,11 +435,18 @@ def run_trials(args, script_file, trials, outs, params, summary=None) -> int:
     """Process ``trials`` into ``outs`` (mocaptutor.batch) and print one line per trial; exit status."""
     from .batch import Job, process, run_batch, write_summary
 
+    from .io import read_c3d
+
     options = (("order", args.order), ("scale", args.scale), ("up", args.up), ("fill", args.fill),
                ("axis_length", args.axis_length))
+    static = None
+    if args.static:
+        static = resolve_trial(args, args.static)
+        read_c3d(static)  # a static trial that cannot be read is the command's error, not each trial's
     jobs = [Job(script=str(script_file), trial=str(t), output=str(o), params=tuple(params.items()),
-                singular=args.singular, tol=args.tol, options=options) for t, o in zip(trials, outs)]
-    inputs = [script_file] + list(trials)
+                singular=args.singular, tol=args.tol, options=options, static=static,
+                param_units=args.param_units) for t, o in zip(trials, outs)]
+    inputs = [script_file] + list(trials) + ([static] if static else [])
     if summary is not None:
         from .io.safe import refuse_overwrite
 
@@ -571,7 +615,9 @@ def main(argv=None) -> int:
 
 def _classify(exc: BaseException):
     """Exit status and one-line message of an exception."""
-    if isinstance(exc, (UsageError, ScriptError)):  # ScriptError includes SingularError
+    if isinstance(exc, SingularError):  # undefined frames are a property of the data, as for --fill report
+        return DATA, str(exc)
+    if isinstance(exc, (UsageError, ScriptError)):
         return USAGE, str(exc)
     if isinstance(exc, DataError):
         return DATA, str(exc)

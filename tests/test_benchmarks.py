@@ -198,6 +198,7 @@ def test_batch_table(quick):
         ("chapter_on_pig_markers", n_pig, 2)]
     for r in rows:
         assert _finite(r["best_s"], r["trials_per_s"], r["in_trials_s"]) and r["trials_per_s"] == r["n"] / r["best_s"]
+        assert r["ok"] == (r["n"] - 1 if r["script"] == "chapter_leg" else r["n"])  # not the Frankenstein pose
         assert 0 < r["in_trials_s"] < r["best_s"] * r["jobs"]
     head, _, *lines = _section(text, bench.TABLES["batch"][0])
     assert "trials/s" in head and "--jobs" in head and len(lines) == 4

@@ -14,8 +14,10 @@ from hypothesis import strategies as st
 
 import mocaptutor as mt
 from mocaptutor.errors import DataError
-from mocaptutor.io.c3d import _dec_float, check_c3d, read_c3d, result_points, write_c3d, write_trial
+from mocaptutor.io.c3d import dec_float, check_c3d, read_c3d, result_points, write_c3d, write_trial
 from mocaptutor.trial import Event, Trial
+
+from c3d_bytes import param_offsets
 
 ROOT = Path(__file__).resolve().parents[1]
 REAL = ROOT / "data" / "real"
@@ -508,8 +510,8 @@ def test_ezc3d_written_files_pass_the_check(walk_result, tmp_path):
 
 def test_dec_float():
     # 1.0 in DEC F: sign 0, exponent 129, mantissa 0 -> words 0x4080, 0x0000
-    assert _dec_float(struct.pack("<HH", 0x4080, 0)) == 1.0
-    assert _dec_float(struct.pack("<HH", 0xC140, 0)) == -3.0
+    assert dec_float(struct.pack("<HH", 0x4080, 0)) == 1.0
+    assert dec_float(struct.pack("<HH", 0xC140, 0)) == -3.0
 
 
 def test_vicon_files_say_the_lab_is_z_up():
@@ -517,3 +519,100 @@ def test_vicon_files_say_the_lab_is_z_up():
     root = Path(__file__).resolve().parents[1] / "data" / "real"
     t = read_c3d(root / "btk_pig_lowerbody" / "PiG_Motion3_FF.c3d")
     assert t.up == "z" and t.markers["LASI"].flags.f_contiguous
+
+
+# ------------------------------------------------------- corrupt parameter types, dimensions, event times
+
+
+def corrupt_parameters(src: bytes, n: int, seed: int):
+    """``n`` variants with one parameter's type or dimension count changed (a single byte each),
+    the edits that once crashed ezc3d among them (text with 0 dimensions, a count stored as text)."""
+    rng = np.random.default_rng(seed)
+    recs = sorted(param_offsets(src).items())
+    out = []
+    for i in range(n):
+        key, (at, typ, dims, _) = recs[int(rng.integers(len(recs)))]
+        b = bytearray(src)
+        what = ["type", "ndims", "dim"][i % 3]
+        if what == "type":
+            b[at] = int(rng.choice([v for v in (-1, 1, 2, 4) if v != typ])) & 0xFF
+        elif what == "ndims":
+            b[at + 1] = int(rng.choice([v for v in (0, 1, 2, 3, 7) if v != len(dims)]))
+        else:
+            if not dims:
+                b[at + 1] = 1  # a scalar given one dimension
+            else:
+                b[at + 2 + int(rng.integers(len(dims)))] = int(rng.choice([0, 1, 255]))
+        out.append((f"parameter {what} {key[0]}:{key[1]}", bytes(b)))
+    return out
+
+
+def corrupt_event_times(src: bytes):
+    """Each EVENT:TIMES value replaced by NaN, +inf, -inf, a huge and a negative number."""
+    rec = param_offsets(src).get(("EVENT", "TIMES"))
+    if rec is None:
+        return []
+    _, typ, dims, data = rec
+    out = []
+    n = int(np.prod(dims)) if dims else 1
+    if typ != 4 or n == 0:
+        return []
+    for k, v in enumerate([np.nan, np.inf, -np.inf, 3e38, -5.0, np.nan]):
+        b = bytearray(src)
+        at = data + 4 * ((k * 7) % n)
+        b[at: at + 4] = struct.pack("<f", v)
+        out.append((f"event time {v}", bytes(b)))
+    return out
+
+
+PARAMETER_SOURCES = CORRUPT_SOURCES + [PIG / "PiG_Calibration3_noFF.c3d", PIG / "PiG_Motion3_noFF.c3d"]
+
+_READER = """\
+import sys
+from mocaptutor.errors import DataError
+from mocaptutor.io.c3d import read_c3d
+for path in sys.stdin.read().split():
+    try:
+        read_c3d(path).info()
+        print(path, "read", flush=True)
+    except DataError as exc:
+        msg = str(exc)
+        ok = msg.startswith(path) and len(msg.splitlines()) == 1
+        print(path, "data" if ok else "badmessage", flush=True)
+    except Exception as exc:
+        print(path, "exception", type(exc).__name__, str(exc).replace(chr(10), " "), flush=True)
+"""
+
+
+def test_corrupt_parameters_and_event_times_in_a_subprocess(tmp_path):
+    """Parameter types and dimensions, and event times: every file is read or refused with a
+    one-line DataError; ezc3d is run in a child process so that a crash is seen, not fatal."""
+    cases = []
+    for k, path in enumerate(PARAMETER_SOURCES):
+        src = path.read_bytes()
+        cases += [(path.name, kind, b) for kind, b in corrupt_parameters(src, 20, seed=200 + k)]
+        cases += [(path.name, kind, b) for kind, b in corrupt_event_times(src)]
+    files = []
+    for i, (_, _, b) in enumerate(cases):
+        p = tmp_path / f"p{i:03d}.c3d"
+        p.write_bytes(b)
+        files.append(str(p))
+    import subprocess
+    import sys
+
+    r = subprocess.run([sys.executable, "-c", _READER], input="\n".join(files), capture_output=True, text=True,
+                       cwd=ROOT, timeout=600)
+    done = dict(line.split(" ", 1) for line in r.stdout.splitlines())
+    if r.returncode != 0:
+        crashed = files[len(done)] if len(done) < len(files) else "?"
+        i = files.index(crashed) if crashed in files else -1
+        pytest.fail(f"the reader ended with status {r.returncode} on {crashed} "
+                    f"({cases[i][0]}, {cases[i][1]}): {r.stderr[-500:]}")
+    assert len(done) == len(files)
+    bad = {f: v for f, v in done.items() if not v.startswith(("read", "data"))}
+    assert not bad, [(cases[files.index(f)][:2], v) for f, v in bad.items()]
+    kinds = {kind.split()[0] for _, kind, _ in cases}
+    assert kinds == {"parameter", "event"}
+    assert len(cases) + len(all_corrupt()) >= 300
+    events = [done[f] for f, (_, kind, _) in zip(files, cases) if kind.startswith("event")]
+    assert len(events) >= 12 and all(v == "read" for v in events)

@@ -81,6 +81,8 @@ def test_the_wheel_carries_data_and_lessons_and_stays_small(installed):
     want |= {f"mocaptutor/_notebooks/{p.name}" for p in (ROOT / "notebooks").glob("*.ipynb")}
     assert want <= set(names), sorted(want - set(names))
     assert any(n.endswith("licenses/BTKData_Copyright.txt") for n in names)
+    assert "mocaptutor/widgets/js/editor.js" in names  # the script lab's editor (package data)
+    assert not any(n.startswith("mocaptutor/_notebooks/") and not n.endswith(".ipynb") for n in names)
 
 
 def test_it_is_the_environments_copy(installed):

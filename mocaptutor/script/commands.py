@@ -8,9 +8,14 @@ no marker.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import ClassVar
 
+import numpy as np
+
+from ..errors import ScriptError
 from ..frames import Axis
-from .expr import Expr
+from ..skeleton import Joint  # noqa: F401  (a script's joint lines are skeleton joints)
+from .expr import Expr, ExprError
 
 
 @dataclass
@@ -32,21 +37,43 @@ class Command:
     def kind(self) -> str:
         return type(self).__name__.lower()
 
+    #: the fields that name the markers read (in argument order; the target only if its old
+    #: value is used), the fields that hold number arguments, and whether it may create its target
+    READS: ClassVar[tuple] = ("target",)
+    NUMBERS: ClassVar[tuple] = ()
+    CREATES: ClassVar[bool] = False
+
     def reads(self) -> list:
-        """Names of markers read (in argument order; the target only if its old value is used)."""
-        raise NotImplementedError
+        """Names of markers read, in argument order."""
+        return [getattr(self, f) for f in self.READS]
 
     def exprs(self) -> list:
         """Number arguments."""
-        return []
+        return [getattr(self, f) for f in self.NUMBERS]
 
     def applies(self, labels) -> bool:
         """Whether the command runs on a trial with these marker labels (``if=`` / ``unless=``)."""
         return all(m in labels for m in self.when) and not any(m in labels for m in self.unless)
 
+    def frame_mask(self, markers: dict, n_frames: int):
+        """The frames the command runs in, shape (F,) bool, or None when it has no condition.
+
+        ``if=`` markers must be present (captured, not NaN) in the frame, ``unless=`` markers
+        absent from it; a marker the trial does not have at all is absent in every frame.
+        """
+        if not self.when and not self.unless:
+            return None
+        mask = np.ones(n_frames, bool)
+        for names, want in ((self.when, True), (self.unless, False)):
+            for m in names:
+                a = markers.get(m)
+                present = np.zeros(n_frames, bool) if a is None else ~np.isnan(a).any(axis=1)
+                mask &= present if want else ~present
+        return mask
+
     def creates(self) -> bool:
         """Whether the command may create its target (else the target must already exist)."""
-        return False
+        return self.CREATES
 
     def param_names(self) -> set:
         out = set()
@@ -62,15 +89,9 @@ class Position(Command):
     m2: str = ""
     m3: str = ""
     t: Expr = None
-
-    def reads(self):
-        return [self.m2, self.m3]
-
-    def exprs(self):
-        return [self.t]
-
-    def creates(self):
-        return True
+    READS: ClassVar[tuple] = ("m2", "m3")
+    NUMBERS: ClassVar[tuple] = ("t",)
+    CREATES: ClassVar[bool] = True
 
 
 @dataclass
@@ -78,9 +99,6 @@ class Move(Command):
     """``move m x y z``: displace m along its own axes."""
 
     offset: tuple = ()
-
-    def reads(self):
-        return [self.target]
 
     def exprs(self):
         return list(self.offset)
@@ -100,10 +118,7 @@ class Orient(Command):
     form: str = "chapter-example"  # or "chapter-syntax" (orient m1 a1 m2 a2 m3)
 
     def reads(self):
-        r = [self.target, self.m2, self.m3]
-        if self.fallback:
-            r.append(self.fallback)
-        return r
+        return [self.target, self.m2, self.m3] + ([self.fallback] if self.fallback else [])
 
     def exprs(self):
         return [self.tol] if self.tol is not None else []
@@ -115,12 +130,7 @@ class Rotate(Command):
 
     axis: Axis = None
     degrees: Expr = None
-
-    def reads(self):
-        return [self.target]
-
-    def exprs(self):
-        return [self.degrees]
+    NUMBERS: ClassVar[tuple] = ("degrees",)
 
 
 @dataclass
@@ -128,12 +138,8 @@ class Copy(Command):
     """``copy m1 m2``: m1 gets m2's position and orientation."""
 
     source: str = ""
-
-    def reads(self):
-        return [self.source]
-
-    def creates(self):
-        return True
+    READS: ClassVar[tuple] = ("source",)
+    CREATES: ClassVar[bool] = True
 
 
 @dataclass
@@ -144,15 +150,9 @@ class Chord(Command):
     t: str = ""
     s: str = ""
     delta: Expr = None
-
-    def reads(self):
-        return [self.j, self.t, self.s]
-
-    def exprs(self):
-        return [self.delta]
-
-    def creates(self):
-        return True
+    READS: ClassVar[tuple] = ("j", "t", "s")
+    NUMBERS: ClassVar[tuple] = ("delta",)
+    CREATES: ClassVar[bool] = True
 
 
 MARKER_COMMANDS = {
@@ -173,17 +173,6 @@ class Param:
     expr: Expr
     line: int
     column: int
-
-
-@dataclass
-class Joint:
-    """``joint CHILD [PARENT] [SEQUENCE]``: one link of the skeleton for phase 2."""
-
-    name: str
-    parent: str | None
-    sequence: str = "ZXY"
-    line: int = 0
-    column: int = 0
 
 
 @dataclass
@@ -286,9 +275,6 @@ class Script:
         Parameters are evaluated in order, so a parameter's expression sees the
         resolved values of those above it.
         """
-        from ..errors import ScriptError
-        from .expr import ExprError
-
         overrides = dict(overrides or {})
         subject = subject or {}
         unknown = [k for k in overrides if k not in self.param_defs]
@@ -309,8 +295,12 @@ class Script:
             elif name in subject:
                 values[name] = float(subject[name])
             else:
-                try:
-                    values[name] = p.expr.evaluate(values)
-                except ExprError as e:
-                    raise ScriptError(e.message, p.line, p.column, self.source) from None
+                values[name] = self.value(p.expr, values, p)
         return values
+
+    def value(self, expr, values: dict, where) -> float:
+        """Evaluate a number argument with these parameter values; an error names ``where``'s line."""
+        try:
+            return expr.evaluate(values)
+        except ExprError as e:
+            raise ScriptError(e.message, where.line, where.column, self.source) from None

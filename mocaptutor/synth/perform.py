@@ -25,12 +25,15 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.spatial.transform import Rotation
 
+from ..limits import check_memory
+from ..skeleton import Joint
 from ..trial import Trial, normalize_units, unit_scale
+from .anthropometry import random_performer
 from .body import Body, Pose, forward_kinematics, local_angles
 from .markers import MARKER_OFFSETS, corrupt, marker_positions, marker_set
 from .motions import DEFAULT_SECONDS, make_pose
 
-__all__ = ["TruthJoint", "Truth", "Performance", "perform", "true_params", "save", "load",
+__all__ = ["Truth", "Performance", "perform", "true_params", "save", "load",
            "JOINT_SUFFIX", "ANGLE_SUFFIX"]
 
 #: Point label suffix of a true joint position in a C3D file (``rkneeJC``).
@@ -39,16 +42,6 @@ JOINT_SUFFIX = "JC"
 ANGLE_SUFFIX = "Angles"
 #: Mis-placement used when a marker is only named: 20 mm forward in its segment's frame.
 DEFAULT_MISPLACEMENT_MM = (0.0, 0.0, -20.0)
-
-
-@dataclass(frozen=True)
-class TruthJoint:
-    """A joint of the true skeleton: ``name``, ``parent`` (None for the root), Euler ``sequence``."""
-
-    name: str
-    parent: str | None
-    sequence: str = "ZXY"
-    end: bool = False
 
 
 def true_params(body: Body, offsets: dict | None = None) -> dict:
@@ -72,7 +65,7 @@ class Truth:
 
     Attributes
     ----------
-    joints : list of TruthJoint
+    joints : list of Joint
         Parents before children.
     params : dict of str to float
         Right script parameter values (lengths in inches, whatever ``units`` is).
@@ -105,7 +98,7 @@ class Truth:
     def n_frames(self) -> int:
         return next(iter(self.positions.values())).shape[0]
 
-    def joint(self, name: str) -> TruthJoint:
+    def joint(self, name: str) -> Joint:
         for j in self.joints:
             if j.name == name:
                 return j
@@ -183,10 +176,15 @@ def _misplacement(misplace) -> dict:
     return {k: np.asarray(DEFAULT_MISPLACEMENT_MM, dtype=float) for k in misplace}
 
 
+#: Bytes a synthetic trial needs per frame while it is made and saved (measured: about 14 kB
+#: to make one with the full marker set, as much again to write it).
+SYNTH_BYTES_PER_FRAME = 32 * 1024
+
+
 def perform(motion: str = "walk", seconds: float | None = None, rate: float = 120.0, *,
             noise_mm: float = 0.0, tissue_mm: float = 0.0, gaps=0, gap_frames=(5, 30),
             misplace=None, markers: str = "full", seed: int = 0, body: Body | None = None,
-            units: str = "in", options: dict | None = None) -> Performance:
+            proportions: str = "book", units: str = "in", options: dict | None = None) -> Performance:
     """Make a synthetic performance with ground truth.
 
     Parameters
@@ -211,9 +209,18 @@ def perform(motion: str = "walk", seconds: float | None = None, rate: float = 12
     markers : {'full', 'cluster', 'both'}
         Marker set (see :mod:`mocaptutor.synth.markers`).
     seed : int
-        Seeds the motion's variations and, independently, the corruption.
+        Seeds the motion's variations and, independently, the corruption and (with
+        ``proportions="random"``) the body.
     body : Body, optional
         The default performer otherwise.
+    proportions : {'book', 'random'}
+        ``'book'``: ``body`` or the book's performer (thigh 15 in, shin 14 in, ...).
+        ``'random'``: a body drawn from ``seed`` within human ranges: stature 152-187 cm
+        (ANSUR II, 5th percentile women to 95th percentile men), each dimension Winter's
+        fraction of stature (*Biomechanics and Motor Control of Human Movement*, Fig. 4.1)
+        within +/- 5 %, and its hip, knee, ankle and lower-back markers placed to match; see
+        :mod:`mocaptutor.synth.anthropometry` for the tables. The truth's ``params`` hold
+        its dimensions and offsets, so every performer has its own right answers.
     units : str
         Units of the trial and of the truth's positions.
     options : dict, optional
@@ -223,13 +230,31 @@ def perform(motion: str = "walk", seconds: float | None = None, rate: float = 12
     -------
     Performance
     """
+    motion_ss, noise_ss, body_ss = np.random.SeedSequence(int(seed)).spawn(3)
+    offsets = None
+    if proportions == "random":
+        if body is not None:
+            raise ValueError("give either body= or proportions='random', not both")
+        dims, offsets = random_performer(body_ss)
+        body = Body.default(**dims)
+    elif proportions != "book":
+        raise ValueError(f"proportions must be 'book' or 'random', not {proportions!r}")
     body = body or Body.default()
     units = normalize_units(units)
     if seconds is None:
         seconds = DEFAULT_SECONDS.get(motion, 2.0)
+    for name, v in (("seconds", seconds), ("rate", rate)):
+        if not (np.isfinite(v) and v > 0):
+            raise ValueError(f"{name} must be a positive finite number, got {v!r}")
+    for name, v in (("noise_mm", noise_mm), ("tissue_mm", tissue_mm)):
+        if not (np.isfinite(v) and v >= 0):
+            raise ValueError(f"{name} must be a finite number >= 0, got {v!r}")
+    if int(seed) < 0:
+        raise ValueError(f"seed must be >= 0, got {seed!r}")
     F = max(int(round(seconds * rate)), 1)
+    check_memory(F * SYNTH_BYTES_PER_FRAME, f"a synthetic trial of {F} frames ({seconds:g} s at {rate:g} Hz)",
+                 "ask for fewer seconds or a lower rate")
     t = np.arange(F) / float(rate)
-    motion_ss, noise_ss = np.random.SeedSequence(int(seed)).spawn(2)
     pose = make_pose(motion, t, np.random.default_rng(motion_ss), body, **(options or {}))
     # motions give ZXY angles; the body's joints may use other sequences
     angles_zxy = {}
@@ -246,7 +271,7 @@ def perform(motion: str = "walk", seconds: float | None = None, rate: float = 12
     if all(j.sequence == "ZXY" for j in body.joints):
         # the motion's own numbers, exactly (they equal the decomposition within round-off)
         ang = {k: angles_zxy[k] for k in ang}
-    defs = marker_set(body, markers)
+    defs = marker_set(body, markers, offsets)
     extra = {k: v / 25.4 for k, v in _misplacement(misplace).items()}
     unknown = set(extra) - {m.name for m in defs}
     if unknown:
@@ -257,8 +282,8 @@ def perform(motion: str = "walk", seconds: float | None = None, rate: float = 12
     s = unit_scale("in", units)
     trial = Trial.from_arrays({k: v * s for k, v in noisy.items()}, rate=rate, units=units)
     truth = Truth(
-        joints=[TruthJoint(j.name, j.parent, j.sequence, j.end) for j in body.joints],
-        params=true_params(body),
+        joints=[Joint(j.name, j.parent, j.sequence, end=j.end) for j in body.joints],
+        params=true_params(body, offsets),
         units="in",
         rate=float(rate),
         positions=pos,
@@ -275,6 +300,9 @@ def perform(motion: str = "walk", seconds: float | None = None, rate: float = 12
         "markers": markers, "seed": int(seed), "units": units, "options": dict(options or {}),
         "dimensions": dict(body.dimensions),
     }
+    if proportions != "book":  # files made before random performers keep their settings
+        settings["proportions"] = proportions
+        settings["offsets"] = dict(offsets)
     return Performance(trial, truth, settings)
 
 
@@ -327,19 +355,19 @@ def save(perf: Performance, path) -> None:
     clash = set(trial.markers) & (set(joint_labels) | set(angle_labels))
     if clash:
         raise ValueError(f"marker names clash with truth labels: {sorted(clash)}")
-    c = io._ezc3d_from_points(points, trial.rate, "mm", trial.first_frame, angle_labels=angle_labels,
+    c = io.ezc3d_from_points(points, trial.rate, "mm", trial.first_frame, angle_labels=angle_labels,
                               descriptions=descriptions)
     names = list(truth.params)
-    io._set_param(c, _GROUP, "JOINTS", [j.name for j in truth.joints])
-    io._set_param(c, _GROUP, "PARENTS", [j.parent or " " for j in truth.joints])
-    io._set_param(c, _GROUP, "SEQUENCES", [j.sequence for j in truth.joints])
-    io._set_param(c, _GROUP, "ENDS", [int(j.end) for j in truth.joints])
-    io._set_param(c, _GROUP, "JOINT_POINTS", joint_labels)
-    io._set_param(c, _GROUP, "PARAM_NAMES", names)
-    io._set_param(c, _GROUP, "PARAM_VALUES", [float(truth.params[k]) for k in names])
-    io._set_param(c, _GROUP, "PARAMS_JSON", _chunks(json.dumps(truth.params, sort_keys=True)))
-    io._set_param(c, _GROUP, "SETTINGS", _chunks(json.dumps(perf.settings, sort_keys=True)))
-    io._write_ezc3d(c, path)
+    io.set_param(c, _GROUP, "JOINTS", [j.name for j in truth.joints])
+    io.set_param(c, _GROUP, "PARENTS", [j.parent or " " for j in truth.joints])
+    io.set_param(c, _GROUP, "SEQUENCES", [j.sequence for j in truth.joints])
+    io.set_param(c, _GROUP, "ENDS", [int(j.end) for j in truth.joints])
+    io.set_param(c, _GROUP, "JOINT_POINTS", joint_labels)
+    io.set_param(c, _GROUP, "PARAM_NAMES", names)
+    io.set_param(c, _GROUP, "PARAM_VALUES", [float(truth.params[k]) for k in names])
+    io.set_param(c, _GROUP, "PARAMS_JSON", _chunks(json.dumps(truth.params, sort_keys=True)))
+    io.set_param(c, _GROUP, "SETTINGS", _chunks(json.dumps(perf.settings, sort_keys=True)))
+    io.write_ezc3d(c, path)
 
 
 def load(path, units: str = "in") -> Performance:
@@ -376,7 +404,7 @@ def load(path, units: str = "in") -> Performance:
     parents = [p or None for p in strings("PARENTS")]
     seqs = strings("SEQUENCES")
     ends = [bool(int(e)) for e in np.asarray(grp["ENDS"]["value"]).reshape(-1)]
-    joints = [TruthJoint(n, p, s, e) for n, p, s, e in zip(names, parents, seqs, ends)]
+    joints = [Joint(n, p, s, end=e) for n, p, s, e in zip(names, parents, seqs, ends)]
     pnames = strings("PARAM_NAMES")
     pvals = np.asarray(grp["PARAM_VALUES"]["value"], dtype=float).reshape(-1)
     params = dict(zip(pnames, (float(v) for v in pvals)))

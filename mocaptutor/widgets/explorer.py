@@ -13,28 +13,17 @@ be measured without a browser.
 from __future__ import annotations
 
 import html
-import os
 import time
 
 import numpy as np
 
+from ..script import as_script
 from .controls import CommandStepper, FrameScrubber, ParamSliders
 from .data import MotionData, guess_up, joint_names, joint_sequence
 from .plots import AnglePlots
 from .scene import Scene
 
 __all__ = ["Explorer"]
-
-
-def _as_script(script):
-    import mocaptutor as mt
-
-    if isinstance(script, (str, os.PathLike)):
-        text = os.fspath(script)
-        if "\n" not in text and os.path.exists(text):
-            return mt.load_script(text)
-        return mt.parse_script(text)
-    return script
 
 
 def _safe(fn, *args, **kwargs):
@@ -111,6 +100,9 @@ class Explorer:
         "total"}`` (the last 1000).
     """
 
+    #: What draws the 3D view (the script lab uses one whose markers may change).
+    scene_class = Scene
+
     def __init__(self, script, trial, truth=None, params=None, joints=None, frame=0,
                  width=640, height=460, labels="auto", continuous_update=False, plots=True,
                  run_kwargs=None, up="auto", sliders=None):
@@ -119,7 +111,7 @@ class Explorer:
         import mocaptutor as mt
 
         self._mt = mt
-        self.script = _as_script(script)
+        self.script = as_script(script)
         self.trial = trial
         self.truth = truth
         self.run_kwargs = dict(run_kwargs or {})
@@ -145,7 +137,7 @@ class Explorer:
                                        / self.data.rate), dtype=float)
         self.frame = int(np.clip(frame, 0, max(self.n_frames - 1, 0)))
 
-        self.scene = Scene(self.data, names=self.names, frame=self.frame, width=width,
+        self.scene = self.scene_class(self.data, names=self.names, frame=self.frame, width=width,
                            height=height, labels=labels)
         self.scrubber = FrameScrubber(self.n_frames, self.data.rate, frame=self.frame,
                                       on_change=self._frame_changed)
