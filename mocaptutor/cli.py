@@ -451,9 +451,14 @@ def run_trials(args, script_file, trials, outs, params, summary=None) -> int:
         from .io.safe import refuse_overwrite
 
         refuse_overwrite(summary, inputs)
-    if len(jobs) == 1:  # one trial: its error is the command's error
-        done = [process(jobs[0], raise_errors=True)]
-        _report_trial(args, done[0], None)
+    if len(jobs) == 1:  # one trial: its error is the command's error (after its notes)
+        done = [process(jobs[0])]
+        s = done[0]
+        if not s.ok:
+            for line in [] if args.quiet else s.notes:
+                print(line, file=sys.stderr)
+            raise (UsageError if s.error_kind == "script" else DataError)(s.error)
+        _report_trial(args, s, None)
         if summary is not None:
             write_summary(done, summary, inputs=inputs)
         return OK
@@ -479,10 +484,10 @@ def run_trials(args, script_file, trials, outs, params, summary=None) -> int:
 
 def _report_trial(args, s, bar):
     """Print one trial's singular notes and summary line (through the bar, so they never cut it)."""
-    if s.ok:
-        lines = [] if args.quiet else [*s.notes, s.line()]
-    else:
-        lines = [f"mocaptutor: error: {s.trial}: {s.error}"]
+    lines = [] if args.quiet else list(s.notes)
+    lines.append(s.line() if s.ok else f"mocaptutor: error: {s.trial}: {s.error}")
+    if s.ok and args.quiet:
+        lines = []
     for line in lines:
         if bar is not None:
             bar.write(line, file=sys.stderr)

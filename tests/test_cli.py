@@ -513,3 +513,14 @@ def test_batch_errors_name_their_trial_and_the_rest_goes_on(capsys, tmp_path):
 
     rows = list(csv.DictReader((tmp_path / "res" / "summary.csv").open()))
     assert [r["status"].split(":")[0] for r in rows] == ["error", "error", "ok"]
+
+
+def test_a_refused_trial_prints_its_notes_then_one_error(capsys, tmp_path):
+    out = tmp_path / "f.c3d"
+    code, _, err = run(capsys, "run", LEG, "frankenstein", "-o", out)
+    lines = err.splitlines()
+    assert code == 3 and not out.exists()
+    assert lines[-1].startswith("mocaptutor: error: ") and "in every frame; nothing written" in lines[-1]
+    assert sum("is singular in 50 frames" in l and l.startswith("frankenstein: chapter_leg.mcs: ") for l in lines) == 4
+    code, _, err = run(capsys, "-q", "run", LEG, "frankenstein", "-o", out)
+    assert code == 3 and "nothing written" in one_error_line(err)
