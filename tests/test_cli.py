@@ -520,7 +520,8 @@ def test_a_refused_trial_prints_its_notes_then_one_error(capsys, tmp_path):
     code, _, err = run(capsys, "run", LEG, "frankenstein", "-o", out)
     lines = err.splitlines()
     assert code == 3 and not out.exists()
-    assert lines[-1].startswith("mocaptutor: error: ") and "in every frame; nothing written" in lines[-1]
+    assert lines[-1].startswith("mocaptutor: error: ") and "is undefined in every frame" in lines[-1]
+    assert lines[-1].endswith("more outputs); nothing written")
     assert sum("is singular in 50 frames" in l and l.startswith("frankenstein: chapter_leg.mcs: ") for l in lines) == 4
     code, _, err = run(capsys, "-q", "run", LEG, "frankenstein", "-o", out)
     assert code == 3 and "nothing written" in one_error_line(err)
