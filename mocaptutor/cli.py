@@ -99,13 +99,13 @@ def _number(kind):
     return parse
 
 
-def _count(text):
+def _count(text, least=0):
     try:
         v = int(text)
     except ValueError:
         raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
-    if v < 0:
-        raise argparse.ArgumentTypeError(f"expected a whole number >= 0, got {text!r}")
+    if v < least:
+        raise argparse.ArgumentTypeError(f"expected a whole number >= {least}, got {text!r}")
     return v
 
 
@@ -416,13 +416,7 @@ def add_batch_options(p):
 
 
 def _positive_int(text):
-    try:
-        n = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
-    if n < 1:
-        raise argparse.ArgumentTypeError(f"must be at least 1, got {n}")
-    return n
+    return _count(text, least=1)
 
 
 def _summary_path(args, as_dir):

@@ -128,12 +128,7 @@ def script_path(name: str) -> Path:
     DataError
         When there is no shipped script of that name (the message lists them).
     """
-    stem = name[:-4] if name.endswith(".mcs") else name
-    scripts = shipped_scripts()
-    if stem not in scripts:
-        raise DataError(f"{name}: no such script file, and no shipped script of that name (shipped scripts: "
-                        f"{', '.join(scripts)})")
-    return scripts[stem]
+    return _shipped_file(name, ".mcs", shipped_scripts(), "script file", "script")
 
 
 def trial_path(name: str) -> Path:
@@ -144,17 +139,20 @@ def trial_path(name: str) -> Path:
     DataError
         When there is no shipped trial of that name (the message lists them).
     """
-    stem = name[:-4] if name.lower().endswith(".c3d") else name
-    trials = shipped_trials()
-    if stem not in trials:
-        raise DataError(f"{name}: no such file, and no shipped trial of that name (shipped trials: "
-                        f"{', '.join(trials)})")
-    return trials[stem]
+    return _shipped_file(name, ".c3d", shipped_trials(), "file", "trial")
+
+
+def _shipped_file(name, ext, table, missing, kind) -> Path:
+    stem = name[: -len(ext)] if name.lower().endswith(ext) else name
+    if stem not in table:
+        raise DataError(f"{name}: no such {missing}, and no shipped {kind} of that name (shipped {kind}s: "
+                        f"{', '.join(table)})")
+    return table[stem]
 
 
 def notebook_path(name: str) -> Path:
-    """A lesson notebook beside ``data/``, by name with or without ``.ipynb`` (``'04_the_knee'``)."""
-    p = data_dir().parent / "notebooks" / (name if name.endswith(".ipynb") else name + ".ipynb")
+    """A shipped lesson notebook (:func:`notebooks_dir`), by name with or without ``.ipynb`` (``'04_the_knee'``)."""
+    p = notebooks_dir() / (name if name.endswith(".ipynb") else name + ".ipynb")
     if not p.is_file():
         raise DataError(f"{p}: no such notebook")
     return p

@@ -494,7 +494,7 @@ def test_batch_of_directories_and_groups_with_jobs(capsys, tmp_path):
     assert code == 3 and "refusing to overwrite" in one_error_line(err)
     with pytest.raises(SystemExit) as e:
         run(capsys, "run", LEG, "walk", "-o", tmp_path / "x", "--jobs", "0")
-    assert e.value.code == 2 and "--jobs: must be at least 1" in capsys.readouterr().err
+    assert e.value.code == 2 and "--jobs: expected a whole number >= 1, got '0'" in capsys.readouterr().err
     empty = tmp_path / "empty"
     empty.mkdir()
     code, _, err = run(capsys, "run", LEG, empty, "-o", tmp_path / "x")

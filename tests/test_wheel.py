@@ -94,6 +94,18 @@ def test_it_is_the_environments_copy(installed):
         assert not Path(line).resolve().is_relative_to(ROOT)
 
 
+def test_every_lesson_module_imports_there(installed):
+    """The lessons' checkers read their notebooks through the package, so they import anywhere."""
+    py, _, work, env, _, venv = installed
+    code = ("import importlib, pkgutil, mocaptutor.lessons as L\n"
+            "names = [m.name for m in pkgutil.iter_modules(L.__path__) if m.name.startswith('nb')]\n"
+            "for n in names: importlib.import_module('mocaptutor.lessons.' + n)\n"
+            "print(len(names), L.__file__)")
+    r = sh([py, "-c", code], cwd=work, env=env)
+    n, where = r.stdout.split()
+    assert int(n) >= 12 and Path(where).resolve().is_relative_to(venv.resolve())
+
+
 def test_the_readme_block_runs(installed):
     py, _, work, env, *_ = installed
     block = readme_block()
