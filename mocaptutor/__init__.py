@@ -23,7 +23,7 @@ from .runner import Result, SingularReport, Step, run
 __version__ = "0.1.0"
 
 _LAZY_MODULES = ("synth", "io", "calibrate", "widgets", "measure", "skeleton", "frames", "angles",
-                 "singular", "lessons", "paths")
+                 "singular", "lessons", "paths", "ik")
 _LAZY_NAMES = {"read_c3d": "io", "write_c3d": "io", "write_bvh": "io", "write_csv": "io",
                "write_trial": "io", "write_result": "io"}
 
@@ -40,5 +40,5 @@ __all__ = [
     "parse_script", "load_script", "lint", "run", "Result", "Step", "SingularReport",
     "Trial", "Event", "ScriptError", "SingularError", "DataError", "MocaptutorError",
     "read_c3d", "write_c3d", "write_bvh", "write_csv", "write_trial", "write_result",
-    "synth", "io", "calibrate", "widgets", "__version__",
+    "synth", "io", "calibrate", "widgets", "ik", "__version__",
 ]

@@ -106,30 +106,9 @@ def add_calibrate_command(subparsers):
 
 
 def _known(args, trial_path, n_frames):
-    known = args.known or ["zero"]
-    if known == ["zero"]:
-        return None
-    if known == ["truth"]:
-        from .synth import load
+    from .calibrate.pose import known_pose
 
-        try:
-            perf = load(trial_path)
-        except Exception as exc:
-            raise DataError(f"{trial_path}: no ground truth stored in this file ({exc})") from None
-        return perf.truth
-    out = {}
-    for k in known:
-        if k in ("zero", "truth"):
-            raise DataError("--known zero or truth cannot be mixed with joint angles")
-        name, value = _pair(k, "A,B,C")
-        try:
-            a = [float(v) for v in value.split(",")]
-        except ValueError:
-            a = []
-        if len(a) != 3:
-            raise DataError(f"--known {name}: expected three angles in degrees, got {value!r}")
-        out[name] = np.array(a)
-    return out
+    return known_pose(args.known or ["zero"], trial_path)
 
 
 def _notes_pose(fit, args):

@@ -63,14 +63,14 @@ from ._common import MAD_TO_SD, _vec  # noqa: F401  (constant; _vec is also used
 from .centres import (FunctionalCentre, centre_params, functional_centre, offset_params, score_fit,
                       segment_frames, sphere_fit)
 from .lengths import LengthEstimate, LengthParam, estimate_lengths, length_params
-from .pose import SINGULAR_PENALTY, PoseFit, fit_pose  # noqa: F401  (SINGULAR_PENALTY: a documented constant)
+from .pose import SINGULAR_PENALTY, PoseFit, fit_pose, known_pose, pose_angles  # noqa: F401  (SINGULAR_PENALTY: a documented constant)
 from .problems import FOOT_WORDS, Problem, find_problems  # noqa: F401  (FOOT_WORDS: likewise)
 from .scripts import fitted_script, write_fitted_script
 from .selfcal import SelfCalibration, self_calibrate
 from .sensitivities import Sensitivity, sensitivity, sensitivity_table
 
 __all__ = [
-    "fit_pose", "PoseFit",
+    "fit_pose", "PoseFit", "known_pose", "pose_angles",
     "sensitivity", "sensitivity_table", "Sensitivity",
     "length_params", "LengthParam", "estimate_lengths", "LengthEstimate",
     "sphere_fit", "score_fit", "segment_frames", "functional_centre", "FunctionalCentre",

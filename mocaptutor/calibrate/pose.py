@@ -17,8 +17,58 @@ from ..runner import run
 from ._common import _check_free, _rms_frames, _script, _vec, _wrap
 
 
-def _known_angles(known, joints, n_frames):
-    """Known angles per joint, (F, 3) degrees."""
+def known_pose(spec, path=None):
+    """A known pose named as ``mocaptutor calibrate --known`` names it.
+
+    Parameters
+    ----------
+    spec : None, str, list of str or dict
+        ``"zero"`` (or None): every angle zero. ``"truth"``: the ground truth stored in the
+        synthetic C3D file ``path``. ``["rknee=0,-8,0", ...]``: angles per joint in degrees, in
+        the joint's sequence. A dict ``joint -> (3,) or (F, 3)`` or an object with
+        ``.angles(joint)`` (a synthetic Truth) is returned as it is.
+    path : str or os.PathLike, optional
+        The calibration file (needed for ``"truth"``).
+
+    Returns
+    -------
+    None, dict or Truth
+        What :func:`fit_pose` takes as ``known_angles``.
+    """
+    if isinstance(spec, dict) or hasattr(spec, "angles"):
+        return spec
+    spec = ["zero"] if spec is None else [spec] if isinstance(spec, str) else list(spec)
+    if spec == ["zero"]:
+        return None
+    if spec == ["truth"]:
+        if path is None:
+            raise DataError("the known pose 'truth' needs the synthetic C3D file that stores it")
+        from ..synth import load
+
+        try:
+            return load(path).truth
+        except Exception as exc:
+            raise DataError(f"{path}: no ground truth stored in this file ({exc})") from None
+    out = {}
+    for k in spec:
+        if k in ("zero", "truth"):
+            raise DataError("--known zero or truth cannot be mixed with joint angles")
+        name, sep, value = str(k).partition("=")
+        try:
+            a = [float(v) for v in value.split(",")] if sep and name.strip() else []
+        except ValueError:
+            a = []
+        if len(a) != 3:
+            raise DataError(f"--known {name.strip()}: expected JOINT=A,B,C (three angles in degrees), got {k!r}")
+        out[name.strip()] = np.array(a)
+    return out
+
+
+def pose_angles(known, joints, n_frames):
+    """Known angles per joint, dict of str to array (F, 3) degrees.
+
+    ``known`` is what :func:`known_pose` returns: None (all zero), a dict or a Truth.
+    """
     out = {}
     if known is None or (np.isscalar(known) and float(known) == 0.0):
         return {j: np.zeros((n_frames, 3)) for j in joints}
@@ -268,7 +318,7 @@ def fit_pose(script, trial, known_angles=None, free=None, start=None, bounds=Non
     joints = list(joints) if joints is not None else _default_joints(known_angles, r0)
     if not joints:
         raise DataError("no joint angles to match: the script makes no joints")
-    known = _known_angles(known_angles, joints, r0.n_frames)
+    known = pose_angles(known_angles, joints, r0.n_frames)
     F = r0.n_frames
 
     # frames already singular at the start are left out; frames that become singular later are penalised
