@@ -9,7 +9,8 @@ facts in another form:
 - **the marker offsets**: every marker at a constant position in the frame of one segment.
 
 The segment a marker rides on is the one in whose two-pass frames it moves least over the
-trial (ties go to the joint nearer the root). Its offset comes, by preference, from a
+trial and the calibration trial together (ties, which only happen between segments that
+keep one relative pose in both, go to the joint nearer the root). Its offset comes, by preference, from a
 calibration trial whose pose is known (13.5.6): the skeleton is put in that pose (the root
 where the processor, or the stored truth, puts it) and each marker is written in its
 segment's frame, averaged over the calibration frames. Without a calibration trial the offset
@@ -28,7 +29,10 @@ from ..runner import run
 from ..skeleton import bone_offsets, bone_vectors, build_tree, good_frames
 from .kinematics import Chain
 
-__all__ = ["Model", "build_model"]
+__all__ = ["Model", "build_model", "TIE"]
+
+#: A marker goes to the first segment (root first) whose movement is within this factor of the least.
+TIE = 1.25
 
 
 @dataclass
@@ -63,6 +67,11 @@ class Model:
         """Name of the joint whose frame carries ``marker``."""
         return self.chain.names[int(self.chain.segment[self.chain.markers.index(marker)])]
 
+    @property
+    def segments(self) -> dict:
+        """Marker -> the joint that carries it (to reuse a model's choice: ``solve(..., segments=)``)."""
+        return {m: self.chain.names[int(s)] for m, s in zip(self.chain.markers, self.chain.segment)}
+
     def offset_of(self, marker: str) -> np.ndarray:
         """``marker`` in its segment's frame, shape (3,), script units."""
         return self.chain.marker_offset[self.chain.markers.index(marker)].copy()
@@ -84,7 +93,7 @@ def _calibration_inputs(calibration, known, script, params):
 
         return read_trial(path), known_pose(known, path)
     if hasattr(calibration, "trial") and hasattr(calibration, "truth"):  # a synthetic Performance
-        truth = calibration.truth
+        truth = calibration.truth.to_units(script.units) if script.units else calibration.truth
         pose = truth if (known == "truth" or known == ["truth"]) else known_pose(known)
         return calibration.trial, pose
     if known == "truth" or known == ["truth"]:
@@ -92,43 +101,54 @@ def _calibration_inputs(calibration, known, script, params):
     return calibration, known_pose(known)
 
 
-def _assign(result, tree, markers, segments):
-    """Segment of every marker (least movement in the two-pass frames) and its median offset."""
-    frames = {}
+def _local(result, tree, markers):
+    """Every marker in every defined joint frame of a run: dict (marker, joint) -> (n, 3)."""
+    out = {}
     for j in tree:
         ok = good_frames(result, j.name)
-        if ok.any():
-            frames[j.name] = (result.position(j.name), result.orientation(j.name), ok)
-    if not frames:
+        if not ok.any():
+            continue
+        p, R = result.position(j.name), result.orientation(j.name)
+        for m in markers:
+            x = result.trial.markers.get(m)
+            if x is None:
+                continue
+            use = ok & np.isfinite(x).all(axis=1)
+            if use.any():
+                out[m, j.name] = bone_vectors(p[use], R[use], x[use])
+    return out
+
+
+def _assign(runs, tree, markers, segments):
+    """Segment of every marker (least movement in the runs' frames) and its median offset in the first run."""
+    locals_ = [_local(r, tree, markers) for r in runs]
+    if not locals_[0]:
         raise DataError("the two-pass run defines no joint in any frame: nothing to attach the markers to")
     out = {}
     for m in markers:
-        x = result.trial.markers[m]
         best = []
         for j in tree:
-            if j.name not in frames or (segments and m in segments and segments[m] != j.name):
+            if segments and m in segments and segments[m] != j.name:
                 continue
-            p, R, ok = frames[j.name]
-            ok = ok & np.isfinite(x).all(axis=1)
-            if ok.sum() < 1:
+            if (m, j.name) not in locals_[0]:
                 continue
-            v = bone_vectors(p[ok], R[ok], x[ok])
+            v = np.concatenate([loc[m, j.name] for loc in locals_ if (m, j.name) in loc])
             med = np.median(v, axis=0)
             spread = float(np.sqrt(np.mean(np.sum((v - med) ** 2, axis=1))))
-            best.append((spread, j.name, med))
+            best.append((spread, j.name, np.median(locals_[0][m, j.name], axis=0)))
         if not best:
             raise DataError(f"marker {m!r} is never seen together with a defined segment frame"
                             if not segments or m not in segments else
                             f"marker {m!r}: segment {segments[m]!r} is not a joint that the run defines")
         low = min(b[0] for b in best)
-        # the first joint (root first) within round-off of the least movement: an end joint shares
-        # its parent's frame, and a marker on a hinge axis is as still in both segments
-        tol = low * 1e-6 + 1e-9
-        out[m] = next(b for b in best if b[0] <= low + tol)
+        # the first joint (root first) that moves hardly more than the least: an end joint shares
+        # its parent's frame, a marker on a hinge axis is as still in both segments, and two
+        # segments that never turn against each other differ only by noise
+        out[m] = next(b for b in best if b[0] <= TIE * low + 1e-9)
     return out
 
 
-def _pose_offsets(chain, cal_result, pose, tree, params_units):
+def _pose_offsets(chain, cal_result, pose):
     """Every marker in its segment's frame with the skeleton in a known pose, averaged over frames."""
     from ..calibrate import pose_angles
 
@@ -254,7 +274,7 @@ def build_model(script, trial, *, calibration=None, known="zero", params=None, h
         markers = [m for m in markers if m in all_markers]
     if not markers:
         raise DataError("no marker of the trial is ever seen: nothing to fit")
-    assigned = _assign(r2, tree, markers, segments)
+    assigned = _assign([r2] + ([cal_result] if cal_result is not None else []), tree, markers, segments)
     index = {n: k for k, n in enumerate(names)}
     seg = np.array([index[assigned[m][1]] for m in markers], dtype=int)
     moff = np.array([assigned[m][2] for m in markers], dtype=float)
@@ -262,7 +282,7 @@ def build_model(script, trial, *, calibration=None, known="zero", params=None, h
     chain = Chain(names, parent, [j.sequence for j in tree], offsets, list(markers), seg, moff)
     source = {m: "two-pass" for m in markers}
     if cal_result is not None:
-        for m, off in _pose_offsets(chain, cal_result, pose, tree, script.units).items():
+        for m, off in _pose_offsets(chain, cal_result, pose).items():
             i = chain.markers.index(m)
             chain.marker_offset[i] = off
             source[m] = "calibration"
