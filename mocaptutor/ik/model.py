@@ -29,7 +29,11 @@ from ..runner import run
 from ..skeleton import bone_offsets, bone_vectors, build_tree, good_frames
 from .kinematics import Chain
 
-__all__ = ["Model", "build_model", "TIE"]
+__all__ = ["Model", "build_model", "TIE", "MAX_SPREAD"]
+
+#: Markers that move more than this fraction of the median bone length in their best segment
+#: (RMS) ride on no segment of the skeleton (arms on a legs-only script) and are left out.
+MAX_SPREAD = 0.05
 
 #: A marker goes to the first segment (root first) whose movement is within this factor of the least.
 TIE = 1.25
@@ -51,6 +55,9 @@ class Model:
         For every marker, where its offset came from: ``'calibration'`` or ``'two-pass'``.
     spread : dict of str to float
         For every marker, how far it moves (RMS, script units) in its segment's two-pass frames.
+    left_out : dict of str to float
+        Markers not fitted because they move more than ``max_spread`` in every segment, with
+        their least movement.
     twopass : Result
         The processor's run of the trial (the warm start).
     """
@@ -62,6 +69,7 @@ class Model:
     source: dict
     spread: dict
     twopass: object
+    left_out: dict
 
     def segment_of(self, marker: str) -> str:
         """Name of the joint whose frame carries ``marker``."""
@@ -218,7 +226,7 @@ def _joint_dofs(tree, carried, hinge, limits):
 
 
 def build_model(script, trial, *, calibration=None, known="zero", params=None, hinge=(), limits=None,
-                markers=None, segments=None, twopass=None) -> Model:
+                markers=None, segments=None, max_spread=MAX_SPREAD, twopass=None) -> Model:
     """The skeleton of ``script`` with the markers of ``trial`` attached.
 
     Parameters
@@ -240,6 +248,9 @@ def build_model(script, trial, *, calibration=None, known="zero", params=None, h
         Markers to fit (default: every marker of the trial that is ever seen).
     segments : dict of str to str, optional
         Segment (joint name) of some markers, instead of the least-movement choice.
+    max_spread : float
+        Markers that move more than this fraction of the median bone length in every segment
+        are left out (:attr:`Model.left_out`); markers named in ``markers`` or ``segments`` are kept.
     twopass : Result, optional
         A run of ``script`` on ``trial`` already made.
 
@@ -265,6 +276,7 @@ def build_model(script, trial, *, calibration=None, known="zero", params=None, h
     for k, j in enumerate(tree[1:], start=1):
         offsets[k] = bones[j.name].offset
     all_markers = [m for m in r2.trial.markers if np.isfinite(r2.trial.markers[m]).all(axis=1).any()]
+    explicit = list(markers or ())
     if markers is None:
         markers = all_markers
     else:
@@ -275,6 +287,14 @@ def build_model(script, trial, *, calibration=None, known="zero", params=None, h
     if not markers:
         raise DataError("no marker of the trial is ever seen: nothing to fit")
     assigned = _assign([r2] + ([cal_result] if cal_result is not None else []), tree, markers, segments)
+    lengths = np.linalg.norm(offsets[1:], axis=1)
+    limit = max_spread * float(np.median(lengths[lengths > 0])) if (lengths > 0).any() else np.inf
+    chosen = set(explicit) | set(segments or ())
+    left_out = {m: assigned[m][0] for m in markers if assigned[m][0] > limit and m not in chosen}
+    markers = [m for m in markers if m not in left_out]
+    if not markers:
+        raise DataError(f"every marker moves more than {limit:.3g} {r2.trial.units} in every segment: "
+                        "nothing rides on the skeleton (pass markers= or segments= to choose)")
     index = {n: k for k, n in enumerate(names)}
     seg = np.array([index[assigned[m][1]] for m in markers], dtype=int)
     moff = np.array([assigned[m][2] for m in markers], dtype=float)
@@ -289,4 +309,4 @@ def build_model(script, trial, *, calibration=None, known="zero", params=None, h
     carried = chain.carries.any(axis=0)
     free, lower, upper = _joint_dofs(tree, carried, hinge, limits)
     spread = {m: assigned[m][0] for m in markers}
-    return Model(chain, free, lower, upper, source, spread, r2)
+    return Model(chain, free, lower, upper, source, spread, r2, left_out)

@@ -108,7 +108,7 @@ def _warm_start(model):
 
 
 def solve(script, trial, *, calibration=None, known="zero", smooth: float = 0.0, params=None, hinge=(),
-          limits=None, markers=None, segments=None, model=None, max_nfev: int = 50) -> Fit:
+          limits=None, markers=None, segments=None, max_spread=None, model=None, max_nfev: int = 50) -> Fit:
     """Inverse kinematics of the script's whole skeleton, frame by frame.
 
     Parameters
@@ -137,6 +137,9 @@ def solve(script, trial, *, calibration=None, known="zero", smooth: float = 0.0,
         Markers to use (default: all that are ever seen).
     segments : dict of str to str, optional
         The segment (joint) that carries a marker, where the automatic choice should not decide.
+    max_spread : float, optional
+        Leave out markers that move more than this fraction of the median bone length in every
+        segment (default :data:`mocaptutor.ik.model.MAX_SPREAD`).
     model : Model, optional
         A model from :func:`mocaptutor.ik.build_model` (then the options above that build one
         are ignored).
@@ -161,8 +164,9 @@ def solve(script, trial, *, calibration=None, known="zero", smooth: float = 0.0,
     if smooth < 0:
         raise ValueError(f"smooth must be 0 or more, got {smooth}")
     if model is None:
+        extra = {} if max_spread is None else {"max_spread": max_spread}
         model = build_model(script, trial, calibration=calibration, known=known, params=params, hinge=hinge,
-                            limits=limits, markers=markers, segments=segments)
+                            limits=limits, markers=markers, segments=segments, **extra)
     ch, r2 = model.chain, model.twopass
     tr = r2.trial
     F, K, M = tr.n_frames, len(ch.names), len(ch.markers)
