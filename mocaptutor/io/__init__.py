@@ -1,4 +1,4 @@
-"""Reading trials and writing results: C3D, BVH and CSV.
+"""Reading trials and writing results: C3D, BVH, CSV and OpenSim's TRC and MOT.
 
 =================  ==============================================================
 :func:`read_c3d`    C3D file -> :class:`~mocaptutor.trial.Trial`
@@ -6,7 +6,9 @@
 :func:`write_c3d`   processing result -> C3D (input + virtual markers, axes, angles)
 :func:`write_bvh`   processing result -> BVH (skeleton from the script's ``joint`` lines)
 :func:`write_csv`   processing result -> CSV (one row per frame)
-:func:`write_result` picks one of the three from the file's extension
+:func:`write_trc`   trial or result -> OpenSim TRC markers (:func:`read_trc` reads them back)
+:func:`write_mot`   result or fit -> OpenSim MOT angles (:func:`read_mot` reads them back)
+:func:`write_result` picks C3D, BVH or CSV from the file's extension
 =================  ==============================================================
 
 Every writer is atomic and refuses to overwrite its input (:mod:`.safe`).
@@ -19,6 +21,7 @@ from ..errors import DataError
 from .bvh import write_bvh
 from .c3d import check_c3d, read_c3d, write_c3d, write_trial
 from .csv import write_csv
+from .opensim import read_mot, read_trc, write_mot, write_trc
 
 #: Output formats by file extension.
 WRITERS = {".c3d": write_c3d, ".bvh": write_bvh, ".csv": write_csv}
@@ -56,5 +59,5 @@ def write_result(result, path, **options):
 
 __all__ = [
     "check_c3d", "read_c3d", "read_trial", "write_bvh", "write_c3d", "write_csv",
-    "write_result", "write_trial", "WRITERS",
+    "write_result", "write_trial", "WRITERS", "write_trc", "read_trc", "write_mot", "read_mot",
 ]
