@@ -51,10 +51,10 @@ class Fit:
 
     engine = "ik"
 
-    def __init__(self, script, trial, params, model, root, q, residual, marker_residuals, model_markers,
+    def __init__(self, script, trial, params, model, twopass, root, q, residual, marker_residuals, model_markers,
                  success, nfev, undetermined):
         self.script, self.trial, self.params, self.model = script, trial, params, model
-        self.twopass = model.twopass
+        self.twopass = twopass
         self.residual = residual
         self.markers = list(model.chain.markers)
         self.marker_residuals = marker_residuals

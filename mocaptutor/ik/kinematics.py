@@ -105,7 +105,48 @@ class Chain:
             while k >= 0:
                 self.carries[m, k] = True
                 k = int(self.parent[k])
-        self._rows = np.repeat(self.carries[:, :, None], 3, axis=2).reshape(M, 3 * K)
+        # the sequences as index arrays: the rotations in the order they multiply (an extrinsic
+        # sequence multiplies its last letter first), and each rotation's axis letter
+        self._perm = np.array([[0, 1, 2] if q.isupper() else [2, 1, 0] for q in self.sequence])
+        letters = np.array([["XYZ".index(c) for c in q.upper()] for q in self.sequence]).reshape(K, 3)
+        self._letters = np.take_along_axis(letters, self._perm, axis=1)
+        cross = np.zeros((3, 3, 3))               # cross[a] @ v = e_a x v
+        for a in range(3):
+            cross[a] = np.cross(np.eye(3)[a], -np.eye(3))
+        self._cross = cross[self._letters]            # (K, 3, 3, 3)
+        self._cross2 = self._cross @ self._cross
+        self._unit = np.eye(3)[self._letters]         # (K, 3, 3): axis of each rotation
+        depth = np.zeros(K, int)
+        for k in range(1, K):
+            depth[k] = depth[self.parent[k]] + 1
+        self._levels = [np.flatnonzero(depth == d) for d in range(1, int(depth.max(initial=0)) + 1)]
+
+    def local(self, q):
+        """Every joint's rotation from its parent and the axes of its angles, all joints at once.
+
+        The batch form of :func:`local_rotation` (Rodrigues' formula per elementary turn).
+
+        Parameters
+        ----------
+        q : array, shape (K, 3)
+            Radians.
+
+        Returns
+        -------
+        L : array, shape (K, 3, 3)
+        axes : array, shape (K, 3, 3)
+            Column n: the axis of angle n in the parent's frame.
+        """
+        a = np.take_along_axis(np.asarray(q, float), self._perm, axis=1)
+        E = np.eye(3) + np.sin(a)[..., None, None] * self._cross + (1 - np.cos(a))[..., None, None] * self._cross2
+        A01 = E[:, 0] @ E[:, 1]
+        ax = np.empty((len(a), 3, 3))
+        ax[:, :, 0] = self._unit[:, 0]
+        ax[:, :, 1] = np.einsum("kij,kj->ki", E[:, 0], self._unit[:, 1])
+        ax[:, :, 2] = np.einsum("kij,kj->ki", A01, self._unit[:, 2])
+        axes = np.empty_like(ax)
+        np.put_along_axis(axes, np.broadcast_to(self._perm[:, None, :], ax.shape), ax, axis=2)
+        return A01 @ E[:, 2], axes
 
     def pose(self, root, q):
         """Every joint's position and frame.
@@ -125,20 +166,16 @@ class Chain:
         axes : array, shape (K, 3, 3)
             Column n of ``axes[k]``: the lab axis about which angle n of joint k turns.
         """
-        K = len(self.names)
-        p = np.empty((K, 3))
-        R = np.empty((K, 3, 3))
-        axes = np.empty((K, 3, 3))
-        for k in range(K):
-            L, ax = local_rotation(self.sequence[k], q[k])
-            j = self.parent[k]
-            if j < 0:
-                p[k], R[k], axes[k] = root, L, ax
-            else:
-                Rp = R[j]
-                p[k] = p[j] + Rp @ self.offset[k]
-                R[k] = Rp @ L
-                axes[k] = Rp @ ax
+        L, ax = self.local(q)
+        p = np.empty((len(L), 3))
+        R = np.empty_like(L)
+        axes = np.empty_like(ax)
+        p[0], R[0], axes[0] = root, L[0], ax[0]
+        for ks in self._levels:                      # one depth of the tree at a time
+            Rp = R[self.parent[ks]]
+            p[ks] = p[self.parent[ks]] + np.einsum("kij,kj->ki", Rp, self.offset[ks])
+            R[ks] = Rp @ L[ks]
+            axes[ks] = Rp @ ax[ks]
         return p, R, axes
 
     def marker_positions(self, p, R) -> np.ndarray:

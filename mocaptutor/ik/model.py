@@ -59,7 +59,9 @@ class Model:
         Markers not fitted because they move more than ``max_spread`` in every segment, with
         their least movement.
     twopass : Result
-        The processor's run of the trial (the warm start).
+        The processor's run of the trial the model was built on.
+    trial : Trial
+        That trial, as given.
     """
 
     chain: Chain
@@ -70,6 +72,7 @@ class Model:
     spread: dict
     twopass: object
     left_out: dict
+    trial: object = None
 
     def segment_of(self, marker: str) -> str:
         """Name of the joint whose frame carries ``marker``."""
@@ -309,4 +312,4 @@ def build_model(script, trial, *, calibration=None, known="zero", params=None, h
     carried = chain.carries.any(axis=0)
     free, lower, upper = _joint_dofs(tree, carried, hinge, limits)
     spread = {m: assigned[m][0] for m in markers}
-    return Model(chain, free, lower, upper, source, spread, r2, left_out)
+    return Model(chain, free, lower, upper, source, spread, r2, left_out, trial)

@@ -48,6 +48,12 @@ def _as_script(script):
     return script
 
 
+def _run(script, trial, params):
+    from ..runner import run
+
+    return run(script, trial, params=params)
+
+
 class _Frame:
     """Residual and Jacobian of one frame, sharing one evaluation of the kinematics."""
 
@@ -98,9 +104,9 @@ class _Frame:
         return np.concatenate(parts)
 
 
-def _warm_start(model):
-    """Root position (F, 3) and angles (F, K, 3) radians of the two-pass run (NaN where undefined)."""
-    r2, ch = model.twopass, model.chain
+def _warm_start(model, r2):
+    """Root position (F, 3) and angles (F, K, 3) radians of a two-pass run (NaN where undefined)."""
+    ch = model.chain
     root = np.asarray(r2.position(ch.names[0]), float)
     q = np.stack([np.radians(r2.angles(n)) for n in ch.names], axis=1)
     q[:, ~model.free] = 0.0
@@ -142,7 +148,8 @@ def solve(script, trial, *, calibration=None, known="zero", smooth: float = 0.0,
         segment (default :data:`mocaptutor.ik.model.MAX_SPREAD`).
     model : Model, optional
         A model from :func:`mocaptutor.ik.build_model` (then the options above that build one
-        are ignored).
+        are ignored): its skeleton and marker offsets are fitted to ``trial``, which may be
+        another trial of the same performer.
     max_nfev : int
         Function evaluations allowed per frame.
 
@@ -167,11 +174,15 @@ def solve(script, trial, *, calibration=None, known="zero", smooth: float = 0.0,
         extra = {} if max_spread is None else {"max_spread": max_spread}
         model = build_model(script, trial, calibration=calibration, known=known, params=params, hinge=hinge,
                             limits=limits, markers=markers, segments=segments, **extra)
-    ch, r2 = model.chain, model.twopass
+    ch = model.chain
+    r2 = model.twopass if trial is model.trial else _run(script, trial, model.twopass.params)
     tr = r2.trial
+    absent = [m for m in ch.markers if m not in tr.markers]
+    if absent:
+        raise DataError(f"{tr.source or 'trial'}: no marker {absent[0]!r}, which the model fits")
     F, K, M = tr.n_frames, len(ch.names), len(ch.markers)
     obs = np.stack([tr.markers[m] for m in ch.markers], axis=1)
-    root_w, q_w = _warm_start(model)
+    root_w, q_w = _warm_start(model, r2)
     bones = np.linalg.norm(ch.offset[1:], axis=1)
     prior = PRIOR * float(np.median(bones[bones > 0])) if (bones > 0).any() else PRIOR
     lo = np.concatenate([np.full(3, -np.inf), np.radians(model.lower.ravel()[model.free.ravel()])])
@@ -236,4 +247,4 @@ def solve(script, trial, *, calibration=None, known="zero", smooth: float = 0.0,
     und = {n: undetermined[:, k] for k, n in enumerate(ch.names) if undetermined[:, k].any()}
     if not np.isfinite(rms).any():
         raise DataError(f"{tr.source or 'trial'}: no frame has a marker to fit")
-    return Fit(script, tr, dict(r2.params), model, root_out, q_out, rms, res_m, model_m, success, nfev, und)
+    return Fit(script, tr, dict(r2.params), model, r2, root_out, q_out, rms, res_m, model_m, success, nfev, und)
