@@ -23,6 +23,7 @@ import os
 
 import numpy as np
 from scipy.optimize import least_squares
+from threadpoolctl import threadpool_limits
 
 from ..errors import DataError
 from .fit import Fit
@@ -189,6 +190,22 @@ def solve(script, trial, *, calibration=None, known="zero", smooth: float = 0.0,
     hi = np.concatenate([np.full(3, np.inf), np.radians(model.upper.ravel()[model.free.ravel()])])
     bounded = bool(np.isfinite(lo).any() or np.isfinite(hi).any())
 
+    # one BLAS thread: the matrices are small, and threads fighting over a busy machine make
+    # each factorisation up to twenty times slower
+    with threadpool_limits(limits=1, user_api="blas"):
+        out = _fit_frames(model, obs, root_w, q_w, smooth, prior, lo, hi, bounded, max_nfev)
+    root_out, q_out, rms, res_m, model_m, success, nfev, undetermined = out
+    und = {n: undetermined[:, k] for k, n in enumerate(ch.names) if undetermined[:, k].any()}
+    if not np.isfinite(rms).any():
+        raise DataError(f"{tr.source or 'trial'}: no frame has a marker to fit")
+    return Fit(script, tr, dict(r2.params), model, r2, root_out, q_out, rms, res_m, model_m, success, nfev, und)
+
+
+def _fit_frames(model, obs, root_w, q_w, smooth, prior, lo, hi, bounded, max_nfev):
+    """The frame loop of :func:`solve`; arrays over frames of everything it found."""
+    ch = model.chain
+    F, M = obs.shape[:2]
+    K = len(ch.names)
     root_out = np.full((F, 3), np.nan)
     q_out = np.full((F, K, 3), np.nan)
     rms = np.full(F, np.nan)
@@ -244,7 +261,4 @@ def solve(script, trial, *, calibration=None, known="zero", smooth: float = 0.0,
         success[f] = best.success
         undetermined[f] = model.free.any(axis=1) & ~ch.carries[vis].any(axis=0)
         prev_x, prev_q, prev_markers = x, q, xm
-    und = {n: undetermined[:, k] for k, n in enumerate(ch.names) if undetermined[:, k].any()}
-    if not np.isfinite(rms).any():
-        raise DataError(f"{tr.source or 'trial'}: no frame has a marker to fit")
-    return Fit(script, tr, dict(r2.params), model, r2, root_out, q_out, rms, res_m, model_m, success, nfev, und)
+    return root_out, q_out, rms, res_m, model_m, success, nfev, undetermined
