@@ -253,3 +253,24 @@ def test_any_pose_is_recovered(angles):
         want = np.degrees(q[ch.names.index(j)])
         assert np.max(np.abs(angle_difference(fit.angles(j)[0], mt.angles.euler_from_matrix(
             matrix_from_euler("ZXY", want), "ZXY")[0]))) < 1e-6
+
+
+def test_a_misplaced_knee_marker_is_spread_only_when_other_markers_outvote_it(script):
+    """With three more thigh markers (the cluster) the fit's knee beats the processor's, and the fit
+    names the bad marker; with the chapter-style set alone (RKNE and RTHI on the thigh) it does not."""
+    errors = {}
+    for markers in ("both", "full"):
+        perf = mt.synth.perform("walk", seconds=1.2, rate=100.0, seed=1, markers=markers,
+                                misplace={"RKNE": (0.0, 0.0, -20.0)})
+        fit = mt.ik.solve(script, perf.trial, calibration=CAL, known="truth")
+        proc = mt.run(script, perf.trial)
+        rms = [float(np.sqrt(np.mean(angle_difference(r.angles("rknee"), perf.truth.angles("rknee")) ** 2)))
+               for r in (fit, proc)]
+        errors[markers] = rms
+        worst = fit.markers[int(np.argmax(np.nanmean(fit.marker_residuals, axis=0)))]
+        assert worst == "RKNE"
+        # the error reaches joints whose markers are perfect: nothing is strictly local any more
+        assert np.abs(angle_difference(fit.angles("lhips"), perf.truth.angles("lhips"))).max() > 0.05
+    print(f"\nright knee RMS (fit, processor): both sets {errors['both']}, full set {errors['full']}")
+    assert errors["both"][0] < 0.8 * errors["both"][1]
+    assert errors["full"][0] > 0.9 * errors["full"][1]
