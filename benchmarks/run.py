@@ -37,6 +37,10 @@ What is measured
    (copy, chord) and the primitives themselves are timed by calling
    :mod:`mocaptutor.frames` on arrays of the same shape. ``angles`` is
    :meth:`Result.angles` for every joint of the script.
+4. The whole-skeleton fit, :func:`mocaptutor.ik.solve`, on the same tiled walk
+   (1 mm noise, the full marker set; marker offsets from the synthetic
+   calibration pose): frames per second, and how many times slower than the
+   vector engine on the same trial. One run: it takes seconds per thousand frames.
 """
 from __future__ import annotations
 
@@ -495,6 +499,32 @@ def goals(res) -> list:
     return out
 
 
+# --- 4. the whole-skeleton fit ----------------------------------------------------------------
+
+DEFAULT_IK_FRAMES = 10_000
+QUICK_IK_FRAMES = 200
+
+
+def ik_fit(n_frames: int, log=print) -> list:
+    """Time :func:`mocaptutor.ik.solve` against :func:`mocaptutor.run` on one tiled walk."""
+    import mocaptutor as mt
+
+    script = load_script()
+    trial = tiled_trial(n_frames)
+    calibration = ROOT / "data" / "synthetic" / "calibration.c3d"
+    log(f"  whole-skeleton fit, {n_frames:,} frames ...")
+    t0 = time.perf_counter()
+    model = mt.ik.build_model(script, trial, calibration=calibration, known="truth")
+    t_model = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    fit = mt.ik.solve(script, trial, model=model)
+    t_fit = time.perf_counter() - t0
+    t_run = min(_timed(lambda: mt.run(script, trial, trace=False)) for _ in range(_repeats(n_frames)))
+    return [{"frames": n_frames, "markers": len(fit.markers), "model_s": t_model, "fit_s": t_fit,
+             "fit_fps": n_frames / t_fit, "run_s": t_run, "ratio": t_fit / t_run,
+             "nfev": float(np.mean(fit.nfev)), "residual_mm": float(np.nanmedian(fit.residual)) * 25.4}]
+
+
 # --- tables -----------------------------------------------------------------------------------
 
 TABLES = {
@@ -515,6 +545,11 @@ TABLES = {
     "commands": ("3. Cost of each command type, scaled to 1M frames", [
         ("kind", "command", "{}"), ("count", "in script", "{}"), ("script_s_per_M", "s per 1M (script)", "{:.3f}"),
         ("share", "share of run", "{:.0%}"), ("call_ms_per_M", "ms per call per 1M", "{:.1f}")]),
+    "ik": ("4. Whole-skeleton fit (mt.ik.solve) beside the processor", [
+        ("frames", "frames", "{:,}"), ("markers", "markers", "{}"), ("model_s", "model s", "{:.2f}"),
+        ("fit_s", "fit s", "{:.1f}"), ("fit_fps", "fit frames/s", "{:,.0f}"), ("run_s", "processor s", "{:.4f}"),
+        ("ratio", "fit / processor", "{:,.0f}x"), ("nfev", "evaluations per frame", "{:.1f}"),
+        ("residual_mm", "median marker RMS mm", "{:.2f}")]),
     "goals": ("Goals", [("goal", "goal", "{}"), ("figure", "figure", "{}"), ("status", "", "{}")]),
 }
 
@@ -568,6 +603,8 @@ def report(res, markdown=False) -> str:
                 "slowest commands: " + "; ".join(f"line {ln} `{t}` {s * 1e6 / c['frames']:.3f} s/1M"
                                                  for s, t, ln in c["slowest"]))
         parts.append(note)
+    if res.get("ik"):
+        parts.append(table("ik", res["ik"], markdown))
     parts.append(table("goals", res["goals"], markdown))
     return "\n\n".join(parts) + "\n"
 
@@ -613,7 +650,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--slider-frames", type=int, help="frames of the slider trial (default 2000)")
     p.add_argument("--changes", type=int, help="slider changes per parameter (default 50)")
     p.add_argument("--command-frames", type=int, help="frames for the per-command timing (default 100000)")
-    p.add_argument("--skip", default="", help="comma-separated sections to leave out: throughput,frame,slider,commands")
+    p.add_argument("--ik-frames", type=int, help="frames for the whole-skeleton fit (default 10000)")
+    p.add_argument("--skip", default="",
+                   help="comma-separated sections to leave out: throughput,frame,slider,commands,ik")
     p.add_argument("--markdown", action="store_true", help="print Markdown tables")
     p.add_argument("--json", metavar="PATH", help="also write the figures as JSON")
     p.add_argument("--write-results", action="store_true", help="write benchmarks/RESULTS.md")
@@ -635,6 +674,8 @@ def collect(args, log=print) -> dict:
     res["frame_engine"] = [] if "frame" in skip else frame_engine(frame_sizes, res["throughput"], log)
     res["slider"] = [] if "slider" in skip else slider(slider_frames, changes, log)
     res["commands"] = None if "commands" in skip else command_costs(command_frames, log=log)
+    ik_frames = args.ik_frames or (QUICK_IK_FRAMES if quick else DEFAULT_IK_FRAMES)
+    res["ik"] = [] if "ik" in skip else ik_fit(ik_frames, log)
     res["machine"]["load_after"] = load_average()
     res["goals"] = goals(res)
     return res

@@ -274,3 +274,16 @@ def test_a_misplaced_knee_marker_is_spread_only_when_other_markers_outvote_it(sc
     print(f"\nright knee RMS (fit, processor): both sets {errors['both']}, full set {errors['full']}")
     assert errors["both"][0] < 0.8 * errors["both"][1]
     assert errors["full"][0] > 0.9 * errors["full"][1]
+
+
+def test_the_benchmark_prints_the_fit_beside_the_processor():
+    import sys
+
+    sys.path.insert(0, str(ROOT))
+    from benchmarks import run as bench
+
+    (row,) = bench.ik_fit(30, log=lambda msg: None)
+    assert row["frames"] == 30 and row["fit_fps"] > 0 and row["ratio"] > 1
+    assert row["residual_mm"] < 5.0                       # 1 mm noise: the fit is a fit
+    text = bench.table("ik", [row])
+    assert text.splitlines()[0] == bench.TABLES["ik"][0] and "fit / processor" in text
