@@ -28,3 +28,10 @@ def test_helpers_change_only_what_they_say():
     assert 4.0 < d.std() < 6.0
     assert all(np.array_equal(shaken.markers[k], tr.markers[k]) for k in tr.markers if k != "RHIP")
     assert "rknee" in nb13.table({"a": {j: 1.0 for j in nb13.JOINTS}})
+
+
+def test_checkers_never_raise_on_garbage():
+    for answer in ["", "abc", [], {}, object(), float("nan"), -1e300, True, (1, 2, 3)]:
+        for check in (nb13.check_worst_marker, nb13.check_undefined_frames):
+            fb = check(answer)
+            assert fb.ok is False and fb.message
