@@ -35,7 +35,8 @@ __all__ = ["solve"]
 PRIOR = 1e-6
 
 #: A frame is re-fitted from the two-pass start when its marker RMS exceeds this many times the
-#: median of the last frames' (and the start is defined).
+#: median of the last ten frames' (plus 1e-4 of the median bone length, so that round-off on
+#: exact data never counts) and the start is defined.
 RESTART = 3.0
 
 
@@ -244,7 +245,7 @@ def _fit_frames(model, obs, root_w, q_w, smooth, prior, lo, hi, bounded, max_nfe
             d = np.linalg.norm(fr.residual(best.x)[: 3 * vis.sum()].reshape(-1, 3), axis=1)
             recent = rms[max(0, f - 10):f]
             recent = recent[np.isfinite(recent)]
-            worse = len(recent) and np.sqrt(np.mean(d ** 2)) > RESTART * np.median(recent) + prior
+            worse = len(recent) and np.sqrt(np.mean(d ** 2)) > RESTART * np.median(recent) + 100 * prior
             if attempt == 0 and worse and warm_ok and prev_x is not None:
                 starts = [np.concatenate([root_w[f], q_w[f].ravel()[fr.free]])]
                 continue
