@@ -11,23 +11,10 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..frames import Marker
 from ..result import Result
 
 __all__ = ["Fit"]
-
-
-class _FittedJoint:
-    """A fitted joint in the form a run keeps its markers (position, orientation, singular frames)."""
-
-    __slots__ = ("position", "orientation", "singular", "version")
-
-    def __init__(self, position, orientation, singular):
-        self.position, self.orientation, self.singular, self.version = position, orientation, singular, 0
-
-    # the short names a run's state uses
-    p = property(lambda self: self.position)
-    R = property(lambda self: self.orientation)
-    s = property(lambda self: self.singular)
 
 
 class Fit(Result):
@@ -69,8 +56,8 @@ class Fit(Result):
             if np.isfinite(root[f]).all():
                 p[f], R[f], _ = ch.pose(root[f], rad[f])
         none = np.zeros(F, bool)
-        joints = {n: _FittedJoint(np.ascontiguousarray(p[:, k]), np.ascontiguousarray(R[:, k]),
-                                  undetermined.get(n, none) | ~np.isfinite(root).all(axis=1))
+        joints = {n: Marker(np.ascontiguousarray(p[:, k]), np.ascontiguousarray(R[:, k]),
+                            undetermined.get(n, none) | ~np.isfinite(root).all(axis=1))
                   for k, n in enumerate(ch.names)}
         super().__init__(script, trial, params, None, joints, [], "ik")
         self.model, self.twopass = model, twopass

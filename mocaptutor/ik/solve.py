@@ -19,13 +19,12 @@ comes out clearly worse than its neighbours', starts (again) from the two-pass r
 """
 from __future__ import annotations
 
-import os
-
 import numpy as np
 from scipy.optimize import least_squares
 from threadpoolctl import threadpool_limits
 
 from ..errors import DataError
+from ..script import as_script
 from .fit import Fit
 from .model import build_model
 
@@ -38,16 +37,6 @@ PRIOR = 1e-6
 #: median of the last ten frames' (plus 1e-4 of the median bone length, so that round-off on
 #: exact data never counts) and the start is defined.
 RESTART = 3.0
-
-
-def _as_script(script):
-    import mocaptutor as mt
-
-    if isinstance(script, (str, os.PathLike)) and (os.path.exists(script) or str(script).endswith(".mcs")):
-        return mt.load_script(script)
-    if isinstance(script, str):
-        return mt.parse_script(script)
-    return script
 
 
 def _run(script, trial, params):
@@ -169,7 +158,7 @@ def solve(script, trial, *, calibration=None, known="zero", smooth: float = 0.0,
     >>> fit.angles("rknee").shape, float(fit.residual.max()) < 1e-4                      # doctest: +SKIP
     ((220, 3), True)
     """
-    script = _as_script(script)
+    script = as_script(script)
     if smooth < 0:
         raise ValueError(f"smooth must be 0 or more, got {smooth}")
     if model is None:
