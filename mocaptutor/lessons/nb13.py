@@ -7,7 +7,7 @@ from functools import lru_cache
 import numpy as np
 
 from ..paths import real_path, script_path, synthetic_path
-from . import correct, hint, wrong
+from . import as_text, checker, correct, hint, number, wrong
 
 #: Joints in the comparison tables.
 JOINTS = ["root", "rhips", "rknee", "rankle", "lhips", "lknee", "lankle", "spine", "rshoulder"]
@@ -160,14 +160,20 @@ def knee_slide(fit, side: str, amc) -> tuple:
 # --------------------------------------------------------------------------- exercises
 
 def check_worst_marker(answer, fit=None):
-    """Exercise 1: which marker does the fit of the misplaced-knee walk fit worst?"""
+    """Exercise 1: which marker does the fit of the misplaced-knee walk fit worst?
+
+    ``fit``: the notebook's fit of :func:`misplaced` (made here when not given).
+    """
     if answer is None:
         return hint("fit.marker_residuals is (frames, markers); take the mean over frames and find the "
                     "largest (fit.markers gives the names).")
+    name = as_text(answer)
+    if name is None:
+        return wrong(f"{answer!r} is not a marker name.")
     fit = fit or _misplaced_fit()
     res = np.nanmean(fit.marker_residuals, axis=0)
     want = fit.markers[int(np.argmax(res))]
-    if str(answer).strip().upper() == want:
+    if name.strip().upper() == want:
         return correct(f"{want}: the fit cannot place it and says so ({res.max() * 25.4:.0f} mm on average); "
                        "the processor builds the knee from it and has no way to notice.")
     return wrong(f"{answer!r} is not the one with the largest mean residual.")
@@ -180,19 +186,24 @@ def _misplaced_fit():
     return mt.ik.solve(full_body(), misplaced().trial, model=model())
 
 
-def check_undefined_frames(answer):
-    """Exercise 2: (processor, fit) frames of the straight-leg trial with no right-knee angle."""
-    if answer is None:
-        return hint("count the frames where np.isnan(result.angles('rknee')).any(axis=1), for the "
-                    "flag-policy run and for the fit; answer a pair (processor, fit).")
+def _two_counts(answer):
+    """A pair of whole numbers, or None."""
     try:
-        a, b = (int(v) for v in answer)
+        a, b = (number(v) for v in answer)
     except (TypeError, ValueError):
-        return wrong("give two whole numbers, e.g. (12, 3).")
+        return None
+    return (int(a), int(b)) if a is not None and b is not None and a == int(a) and b == int(b) else None
+
+
+@checker(_two_counts, "count the frames where np.isnan(result.angles('rknee')).any(axis=1), for the "
+         "flag-policy run and for the fit; answer a pair (processor, fit).",
+         "{answer} is not two whole numbers, e.g. (12, 3).")
+def check_undefined_frames(pair):
+    """Exercise 2: (processor, fit) frames of the straight-leg trial with no right-knee angle."""
     want = straight_leg_undefined()
-    if (a, b) == want:
+    if pair == want:
         return correct(f"{want[0]} and {want[1]}: a straight leg is a pose like any other for the fit.")
-    return wrong(f"({a}, {b}) is not it; count NaN frames of rknee in each.")
+    return wrong(f"{pair} is not it; count NaN frames of rknee in each.")
 
 
 @lru_cache(maxsize=1)
