@@ -18,7 +18,9 @@ Modules, one idea each:
 - :mod:`.kinematics`: forward kinematics of one frame and its analytic Jacobian (:class:`Chain`);
 - :mod:`.model`: the skeleton and the marker offsets (:func:`build_model`, :class:`Model`);
 - :mod:`.solve`: the per-frame least-squares fit (:func:`solve`);
-- :mod:`.fit`: what it returns (:class:`Fit`, the Result interface plus residuals).
+- :mod:`.fit`: what it returns (:class:`Fit`, a Result of the fitted joints, plus residuals);
+- :mod:`.report`: ``python -m mocaptutor.ik.report``, the fit beside the processor on the
+  synthetic performer (the README's table).
 """
 from .fit import Fit
 from .kinematics import Chain
