@@ -27,6 +27,7 @@ from scipy.spatial.transform import Rotation
 
 from ..skeleton import Joint
 from ..trial import Trial, normalize_units, unit_scale
+from .anthropometry import random_performer
 from .body import Body, Pose, forward_kinematics, local_angles
 from .markers import MARKER_OFFSETS, corrupt, marker_positions, marker_set
 from .motions import DEFAULT_SECONDS, make_pose
@@ -177,7 +178,7 @@ def _misplacement(misplace) -> dict:
 def perform(motion: str = "walk", seconds: float | None = None, rate: float = 120.0, *,
             noise_mm: float = 0.0, tissue_mm: float = 0.0, gaps=0, gap_frames=(5, 30),
             misplace=None, markers: str = "full", seed: int = 0, body: Body | None = None,
-            units: str = "in", options: dict | None = None) -> Performance:
+            proportions: str = "book", units: str = "in", options: dict | None = None) -> Performance:
     """Make a synthetic performance with ground truth.
 
     Parameters
@@ -202,9 +203,18 @@ def perform(motion: str = "walk", seconds: float | None = None, rate: float = 12
     markers : {'full', 'cluster', 'both'}
         Marker set (see :mod:`mocaptutor.synth.markers`).
     seed : int
-        Seeds the motion's variations and, independently, the corruption.
+        Seeds the motion's variations and, independently, the corruption and (with
+        ``proportions="random"``) the body.
     body : Body, optional
         The default performer otherwise.
+    proportions : {'book', 'random'}
+        ``'book'``: ``body`` or the book's performer (thigh 15 in, shin 14 in, ...).
+        ``'random'``: a body drawn from ``seed`` within human ranges: stature 152-187 cm
+        (ANSUR II, 5th percentile women to 95th percentile men), each dimension Winter's
+        fraction of stature (*Biomechanics and Motor Control of Human Movement*, Fig. 4.1)
+        within +/- 5 %, and its hip, knee, ankle and lower-back markers placed to match; see
+        :mod:`mocaptutor.synth.anthropometry` for the tables. The truth's ``params`` hold
+        its dimensions and offsets, so every performer has its own right answers.
     units : str
         Units of the trial and of the truth's positions.
     options : dict, optional
@@ -214,13 +224,21 @@ def perform(motion: str = "walk", seconds: float | None = None, rate: float = 12
     -------
     Performance
     """
+    motion_ss, noise_ss, body_ss = np.random.SeedSequence(int(seed)).spawn(3)
+    offsets = None
+    if proportions == "random":
+        if body is not None:
+            raise ValueError("give either body= or proportions='random', not both")
+        dims, offsets = random_performer(body_ss)
+        body = Body.default(**dims)
+    elif proportions != "book":
+        raise ValueError(f"proportions must be 'book' or 'random', not {proportions!r}")
     body = body or Body.default()
     units = normalize_units(units)
     if seconds is None:
         seconds = DEFAULT_SECONDS.get(motion, 2.0)
     F = max(int(round(seconds * rate)), 1)
     t = np.arange(F) / float(rate)
-    motion_ss, noise_ss = np.random.SeedSequence(int(seed)).spawn(2)
     pose = make_pose(motion, t, np.random.default_rng(motion_ss), body, **(options or {}))
     # motions give ZXY angles; the body's joints may use other sequences
     angles_zxy = {}
@@ -237,7 +255,7 @@ def perform(motion: str = "walk", seconds: float | None = None, rate: float = 12
     if all(j.sequence == "ZXY" for j in body.joints):
         # the motion's own numbers, exactly (they equal the decomposition within round-off)
         ang = {k: angles_zxy[k] for k in ang}
-    defs = marker_set(body, markers)
+    defs = marker_set(body, markers, offsets)
     extra = {k: v / 25.4 for k, v in _misplacement(misplace).items()}
     unknown = set(extra) - {m.name for m in defs}
     if unknown:
@@ -249,7 +267,7 @@ def perform(motion: str = "walk", seconds: float | None = None, rate: float = 12
     trial = Trial.from_arrays({k: v * s for k, v in noisy.items()}, rate=rate, units=units)
     truth = Truth(
         joints=[Joint(j.name, j.parent, j.sequence, end=j.end) for j in body.joints],
-        params=true_params(body),
+        params=true_params(body, offsets),
         units="in",
         rate=float(rate),
         positions=pos,
@@ -266,6 +284,9 @@ def perform(motion: str = "walk", seconds: float | None = None, rate: float = 12
         "markers": markers, "seed": int(seed), "units": units, "options": dict(options or {}),
         "dimensions": dict(body.dimensions),
     }
+    if proportions != "book":  # files made before random performers keep their settings
+        settings["proportions"] = proportions
+        settings["offsets"] = dict(offsets)
     return Performance(trial, truth, settings)
 
 
