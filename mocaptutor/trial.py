@@ -234,8 +234,12 @@ class Trial:
             lines.append(f"events:      {len(self.events)}")
             for e in self.events:
                 ctx = f"{e.context} " if e.context else ""
-                frame = int(round(e.time * self.rate)) + 1
-                lines.append(f"  {e.time:9.3f} s  frame {frame:6d}  {ctx}{e.label}")
+                if np.isfinite(e.time) and abs(e.time * self.rate) < 2**62:
+                    frame = f"{int(round(e.time * self.rate)) + 1:6d}"
+                else:  # a corrupt time: shown as it is, with no frame
+                    frame = f"{'?':>6}"
+                    ctx = f"(time is not a finite number) {ctx}"
+                lines.append(f"  {e.time:9.3f} s  frame {frame}  {ctx}{e.label}")
         return "\n".join(lines)
 
     def __repr__(self) -> str:
