@@ -43,6 +43,10 @@ What is measured
    ``savefig`` uses, at its fastest level; ``matplotlib.image.imsave``;
    ``Figure.savefig``, which also redraws the whole figure). The hand-written
    encoder is kept only while these miss the plots goal.
+5. The whole-skeleton fit, :func:`mocaptutor.ik.solve`, on the same tiled walk
+   (1 mm noise, the full marker set; marker offsets from the synthetic
+   calibration pose): frames per second, and how many times slower than the
+   vector engine on the same trial. One run: it takes seconds per thousand frames.
 6. and 7. Start-up (import and the first ``read_c3d``) and batch throughput of
    ``mocaptutor run --jobs N``: see :mod:`benchmarks.startup`.
 """
@@ -563,6 +567,32 @@ def goals(res) -> list:
     return out
 
 
+# --- 5. the whole-skeleton fit ----------------------------------------------------------------
+
+DEFAULT_IK_FRAMES = 10_000
+QUICK_IK_FRAMES = 200
+
+
+def ik_fit(n_frames: int, log=print) -> list:
+    """Time :func:`mocaptutor.ik.solve` against :func:`mocaptutor.run` on one tiled walk."""
+    import mocaptutor as mt
+
+    script = load_script()
+    trial = tiled_trial(n_frames)
+    calibration = ROOT / "data" / "synthetic" / "calibration.c3d"
+    log(f"  whole-skeleton fit, {n_frames:,} frames ...")
+    t0 = time.perf_counter()
+    model = mt.ik.build_model(script, trial, calibration=calibration, known="truth")
+    t_model = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    fit = mt.ik.solve(script, trial, model=model)
+    t_fit = time.perf_counter() - t0
+    t_run = min(_timed(lambda: mt.run(script, trial, trace=False)) for _ in range(_repeats(n_frames)))
+    return [{"frames": n_frames, "markers": len(fit.markers), "model_s": t_model, "fit_s": t_fit,
+             "fit_fps": n_frames / t_fit, "run_s": t_run, "ratio": t_fit / t_run,
+             "nfev": float(np.mean(fit.nfev)), "residual_mm": float(np.nanmedian(fit.residual)) * 25.4}]
+
+
 # --- tables -----------------------------------------------------------------------------------
 
 TABLES = {
@@ -586,6 +616,11 @@ TABLES = {
     "png": ("4. PNG of the angle plots (thigh slider)", [
         ("encoder", "encoder", "{}"), ("frames", "frames", "{:,}"), ("changes", "changes", "{}"),
         ("plots_median_ms", "plots median ms", "{:.1f}"), ("plots_p95_ms", "plots p95 ms", "{:.1f}")]),
+    "ik": ("5. Whole-skeleton fit (mt.ik.solve) beside the processor", [
+        ("frames", "frames", "{:,}"), ("markers", "markers", "{}"), ("model_s", "model s", "{:.2f}"),
+        ("fit_s", "fit s", "{:.1f}"), ("fit_fps", "fit frames/s", "{:,.0f}"), ("run_s", "processor s", "{:.4f}"),
+        ("ratio", "fit / processor", "{:,.0f}x"), ("nfev", "evaluations per frame", "{:.1f}"),
+        ("residual_mm", "median marker RMS mm", "{:.2f}")]),
     "goals": ("Goals", [("goal", "goal", "{}"), ("figure", "figure", "{}"), ("status", "", "{}")]),
 }
 TABLES.update(startup.TABLES)
@@ -642,6 +677,8 @@ def report(res, markdown=False) -> str:
         parts.append(note)
     if res.get("png"):
         parts.append(table("png", res["png"], markdown))
+    if res.get("ik"):
+        parts.append(table("ik", res["ik"], markdown))
     for key in ("startup", "batch"):
         if res.get(key):
             parts.append(table(key, res[key], markdown))
@@ -690,8 +727,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--slider-frames", type=int, help="frames of the slider trial (default 2000)")
     p.add_argument("--changes", type=int, help="slider changes per parameter (default 50)")
     p.add_argument("--command-frames", type=int, help="frames for the per-command timing (default 100000)")
-    p.add_argument("--skip", default="", help="comma-separated sections to leave out: "
-                   "throughput,frame,slider,commands,png,startup,batch")
+    p.add_argument("--ik-frames", type=int, help="frames for the whole-skeleton fit (default 10000)")
+    p.add_argument("--skip", default="",
+                   help="comma-separated sections to leave out: throughput,frame,slider,commands,png,ik,startup,batch")
     p.add_argument("--markdown", action="store_true", help="print Markdown tables")
     p.add_argument("--json", metavar="PATH", help="also write the figures as JSON")
     p.add_argument("--write-results", action="store_true", help="write benchmarks/RESULTS.md")
@@ -714,6 +752,8 @@ def collect(args, log=print) -> dict:
     res["slider"] = [] if "slider" in skip else slider(slider_frames, changes, log)
     res["commands"] = None if "commands" in skip else command_costs(command_frames, log=log)
     res["png"] = [] if "png" in skip else png_encoders(slider_frames, changes, log)
+    ik_frames = args.ik_frames or (QUICK_IK_FRAMES if quick else DEFAULT_IK_FRAMES)
+    res["ik"] = [] if "ik" in skip else ik_fit(ik_frames, log)
     res["startup"] = [] if "startup" in skip else startup.startup(runs=5 if quick else 20, log=log)
     res["batch"] = [] if "batch" in skip else startup.batches(runs=1 if quick else 3, log=log)
     res["machine"]["load_after"] = load_average()

@@ -23,7 +23,7 @@ __version__ = "0.1.0"
 
 _LAZY_MODULES = ("synth", "io", "calibrate", "widgets", "measure", "skeleton", "frames", "angles", "trial",
                  "script", "runner", "frame_runner", "result",
-                 "singular", "lessons", "paths", "data", "batch", "workspace")
+                 "singular", "lessons", "paths", "data", "batch", "workspace", "ik")
 _LAZY_NAMES = {"Event": "trial", "Trial": "trial", "lint": "script", "load_script": "script",
                "parse_script": "script", "Result": "runner", "SingularReport": "runner", "Step": "runner",
                "run": "runner", "read_c3d": "io", "write_c3d": "io", "write_bvh": "io", "write_csv": "io",
@@ -46,5 +46,5 @@ __all__ = [
     "parse_script", "load_script", "lint", "run", "Result", "Step", "SingularReport",
     "Trial", "Event", "ScriptError", "SingularError", "DataError", "MocaptutorError",
     "read_c3d", "write_c3d", "write_bvh", "write_csv", "write_trial", "write_result",
-    "synth", "io", "calibrate", "widgets", "data", "paths", "__version__",
+    "synth", "io", "calibrate", "widgets", "data", "paths", "ik", "__version__",
 ]

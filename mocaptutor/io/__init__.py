@@ -1,4 +1,4 @@
-"""Reading trials and writing results: C3D, BVH and CSV.
+"""Reading trials and writing results: C3D, BVH, CSV and OpenSim's TRC and MOT.
 
 =================  ==============================================================
 :func:`read_c3d`    C3D file -> :class:`~mocaptutor.trial.Trial`
@@ -6,7 +6,9 @@
 :func:`write_c3d`   processing result -> C3D (input + virtual markers, axes, angles)
 :func:`write_bvh`   processing result -> BVH (skeleton from the script's ``joint`` lines)
 :func:`write_csv`   processing result -> CSV (one row per frame)
-:func:`write_result` picks one of the three from the file's extension
+:func:`write_trc`   trial or result -> OpenSim TRC markers (:func:`read_trc` reads them back)
+:func:`write_mot`   result or fit -> OpenSim MOT angles (:func:`read_mot` reads them back)
+:func:`write_result` picks C3D, BVH or CSV from the file's extension
 =================  ==============================================================
 
 Every writer is atomic and refuses to overwrite its input (:mod:`.safe`).
@@ -21,7 +23,8 @@ from ..errors import DataError
 # The readers and writers are imported when first used (BVH needs scipy, the C3D writer and CSV
 # are not needed to read a trial), so the first read_c3d stays quick.
 _NAMES = {"read_c3d": ".c3d_read", "check_c3d": ".c3d_check", "write_c3d": ".c3d", "write_trial": ".c3d",
-          "write_bvh": ".bvh", "write_csv": ".csv"}
+          "write_bvh": ".bvh", "write_csv": ".csv",
+          "read_mot": ".opensim", "read_trc": ".opensim", "write_mot": ".opensim", "write_trc": ".opensim"}
 _FORMATS = {".c3d": "write_c3d", ".bvh": "write_bvh", ".csv": "write_csv"}
 
 
@@ -66,5 +69,5 @@ def write_result(result, path, **options):
 
 __all__ = [
     "check_c3d", "read_c3d", "read_trial", "write_bvh", "write_c3d", "write_csv",
-    "write_result", "write_trial", "WRITERS",
+    "write_result", "write_trial", "WRITERS", "write_trc", "read_trc", "write_mot", "read_mot",
 ]
