@@ -10,7 +10,8 @@ is a call into the library.
 """
 from __future__ import annotations
 
-__all__ = ["Feedback", "correct", "wrong", "hint", "joint_error", "check_offset"]
+__all__ = ["Feedback", "correct", "wrong", "hint", "joint_error", "check_offset", "best_offset",
+           "offset_error", "OFFSET_TOL"]
 
 
 class Feedback:
@@ -62,21 +63,74 @@ def joint_error(result, truth, joint: str):
     return np.linalg.norm(result.position(joint) - truth.position(joint), axis=1)
 
 
-def check_offset(value, script: str, param: str, joint: str, what: str, hint_text: str) -> Feedback:
-    """An exercise "which value of ``param`` puts ``joint`` on the true joint (calibration pose)?".
+def best_offset(script: str, param: str, joint: str, student=None) -> float:
+    """The value of ``param`` that puts ``joint`` closest to the true joint (mean distance over
+    the frames of ``student``'s calibration pose, :mod:`mocaptutor.lessons.performers`)."""
+    return _best_offset(script, param, joint, _student(student))
 
-    Right when the mean distance is below 0.05 in; ``what`` names the joint in the messages.
-    """
+
+def _student(student):
+    from .performers import DEFAULT_STUDENT
+
+    return DEFAULT_STUDENT if student is None else int(student)
+
+
+def offset_error(script: str, param: str, joint: str, value: float, student=None) -> float:
+    """Mean distance (in) of ``joint`` from the true joint with ``param`` = ``value``, in
+    ``student``'s calibration pose."""
     import numpy as np
 
-    from .nb02 import _number, calibration, run_on_calibration
+    from ..runner import run
+    from ..script import parse_script
+    from .performers import calibration
+
+    perf = calibration(_student(student))
+    r = run(parse_script(script, source="<lesson>"), perf.trial, params={param: float(value)})
+    return float(np.nanmean(joint_error(r, perf.truth, joint)))
+
+
+_OFFSETS = {}
+
+
+def _best_offset(script, param, joint, student):
+    key = (script, param, joint, student)
+    if key not in _OFFSETS:
+        from scipy.optimize import minimize_scalar
+
+        from ..script import parse_script
+
+        start = float(parse_script(script, source="<lesson>").params[param])
+        fit = minimize_scalar(lambda v: offset_error(script, param, joint, v, student),
+                              bounds=(start - 12.0, start + 12.0), method="bounded",
+                              options={"xatol": 1e-5})
+        _OFFSETS[key] = float(fit.x)
+    return _OFFSETS[key]
+
+
+#: How far (in) from the best value an answer to an offset exercise may be.
+OFFSET_TOL = 0.05
+
+
+def check_offset(value, script: str, param: str, joint: str, what: str, hint_text: str,
+                 student=None) -> Feedback:
+    """An exercise "which value of ``param`` puts ``joint`` on the true joint?", asked about
+    ``student``'s performer in its calibration pose.
+
+    Right within :data:`OFFSET_TOL` of the best value (:func:`best_offset`); ``what`` names
+    the joint in the messages. No message states the best value.
+    """
+    from .nb02 import _number
 
     if value is None:
         return hint(hint_text)
     v = _number(value)
     if v is None:
         return wrong(f"{value!r} is not a length in inches.")
-    err = float(np.nanmean(joint_error(run_on_calibration(script, **{param: v}), calibration().truth, joint)))
-    if err < 0.05:
-        return correct(f"{param} = {v:g} in: {joint} is {err:.3f} in from the true {what} joint.")
-    return wrong(f"with {param} = {v:g} in, {joint} is {err:.2f} in from the true {what} joint.")
+    best = best_offset(script, param, joint, student)
+    err = offset_error(script, param, joint, v, student)
+    if abs(v - best) <= OFFSET_TOL:
+        return correct(f"{param} = {v:g} in: {joint} is {err:.3f} in from the true {what} joint, "
+                       "as close as this script can put it.")
+    side = "too large" if v > best else "too small"
+    return wrong(f"with {param} = {v:g} in, {joint} is {err:.2f} in from the true {what} joint "
+                 f"(the value is {side}).")

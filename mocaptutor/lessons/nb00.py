@@ -13,6 +13,7 @@ import numpy as np
 from .. import frames
 from ..widgets.data import MotionData
 from . import correct, hint, wrong
+from .answers import expects
 
 __all__ = ["lab_tripod", "turning_tripod", "truth_data", "axis_vector", "check_forward",
            "check_turn"]
@@ -74,6 +75,7 @@ def _token(v) -> str:
     return "xyz"[i] + ("+" if v[i] > 0 else "-")
 
 
+@expects(lambda: "z-")
 def check_forward(answer):
     """Exercise 1: the signed lab axis the performer faces in the chapter's conventions."""
     if answer is None:
@@ -87,6 +89,7 @@ def check_forward(answer):
                  "the chapter's +Z points backwards.")
 
 
+@expects(lambda: "y-")
 def check_turn(answer):
     """Exercise 2: after ``rotate m x+ 90`` (m starting aligned with the lab), where does m's z axis point?"""
     if answer is None:

@@ -13,6 +13,7 @@ from ..runner import run
 from ..script import parse_script
 from ..trial import Trial
 from . import correct, hint, wrong
+from .answers import expects
 
 __all__ = ["tiny_trial", "check_third", "check_orientation_source"]
 
@@ -30,6 +31,7 @@ def _run(text: str):
     return run(parse_script("units in\n" + text, source="<answer>"), tiny_trial())
 
 
+@expects(lambda: "position third A B (1/3)")
 def check_third(command):
     """Exercise 1: one command (or a few lines) that puts a marker ``third`` one third of the way from A to B."""
     if command is None:
@@ -51,6 +53,7 @@ def check_third(command):
                  "A is at the origin and B 4 in along +X.")
 
 
+@expects(lambda: "C")
 def check_orientation_source(answer):
     """Exercise 2: after ``position q C m 0.5``, whose orientation does q have? (a marker name)"""
     if answer is None:

@@ -6,17 +6,16 @@ synthetic performer's calibration pose, in which every true joint angle is zero.
 """
 from __future__ import annotations
 
-from functools import lru_cache
-
 import numpy as np
 
 from ..runner import run
 from ..script import parse_script
 from ..synth import perform
 from . import correct, hint, wrong
+from .answers import expects
 
 __all__ = ["ROOT_SCRIPT", "calibration", "run_on_calibration", "check_tilt",
-           "check_untilted_angle"]
+           "check_untilted_angle", "best_tilt", "untilted_angle"]
 
 #: The root, section 13.5.2, with its one parameter named.
 ROOT_SCRIPT = """\
@@ -32,15 +31,20 @@ joint root
 """
 
 
-@lru_cache(maxsize=1)
-def calibration():
-    """The synthetic performer standing in the calibration pose (1 s at 30 frames/s, no noise)."""
-    return perform("calibration", seconds=1.0, rate=30.0, seed=0)
+def calibration(student=None):
+    """``student``'s performer standing in the calibration pose (1 s at 30 frames/s, no noise).
+
+    Its proportions and marker placement are its own, not the book's
+    (:mod:`mocaptutor.lessons.performers`); every true joint angle is zero.
+    """
+    from .performers import DEFAULT_STUDENT, calibration as _calibration
+
+    return _calibration(DEFAULT_STUDENT if student is None else int(student))
 
 
-def run_on_calibration(script_text: str, **params):
-    """Run ``script_text`` on :func:`calibration` with the given parameter values."""
-    return run(parse_script(script_text, source="<lesson>"), calibration().trial, params=params)
+def run_on_calibration(script_text: str, student=None, **params):
+    """Run ``script_text`` on ``student``'s :func:`calibration` with the given parameter values."""
+    return run(parse_script(script_text, source="<lesson>"), calibration(student).trial, params=params)
 
 
 def _number(value):
@@ -51,12 +55,20 @@ def _number(value):
     return v if np.isfinite(v) else None
 
 
-def _root_x_angle(tilt: float) -> float:
+def _root_x_angle(tilt: float, student=None) -> float:
     """Mean X angle (the middle of ZXY) of the root in the calibration pose, degrees."""
-    return float(np.nanmean(run_on_calibration(ROOT_SCRIPT, root_tilt=tilt).angles("root")[:, 1]))
+    return float(np.nanmean(run_on_calibration(ROOT_SCRIPT, student, root_tilt=tilt).angles("root")[:, 1]))
 
 
-def check_tilt(value):
+def best_tilt(student=None) -> float:
+    """The ``root_tilt`` that makes the root's X angle zero on ``student``'s performer, degrees.
+
+    The X angle falls by one degree per degree of tilt, so one run at tilt 0 gives it."""
+    return -_root_x_angle(0.0, student)
+
+
+@expects(best_tilt, tol=0.5)
+def check_tilt(value, student=None):
     """Exercise 1: the ``root_tilt`` that makes the root's angles zero in the calibration pose."""
     if value is None:
         return hint("in the calibration pose the performer stands like the skeleton's rest pose, "
@@ -64,15 +76,21 @@ def check_tilt(value):
     v = _number(value)
     if v is None:
         return wrong(f"{value!r} is not a number of degrees.")
-    x = _root_x_angle(v)
+    x = _root_x_angle(v, student)
     if abs(x) < 0.5:
-        return correct(f"root_tilt = {v:g} puts the root's X angle at {round(x, 2) + 0.0:.2f} degrees; "
-                       "LBAK sits 45 degrees above the back direction on this performer.")
+        return correct(f"root_tilt = {v:g} puts the root's X angle at {round(x, 2) + 0.0:.2f} degrees: "
+                       "on this performer LBAK sits that far above the back direction.")
     side = "tilted too far" if x > 0 else "not tilted far enough"
     return wrong(f"with root_tilt = {v:g} the root's X angle is {x:.1f} degrees ({side}).")
 
 
-def check_untilted_angle(value):
+def untilted_angle(student=None) -> float:
+    """The root's X angle (degrees) in the calibration pose with no rotate (``root_tilt`` 0)."""
+    return _root_x_angle(0.0, student)
+
+
+@expects(untilted_angle, tol=1.0)
+def check_untilted_angle(value, student=None):
     """Exercise 2: the root's X angle (degrees) in the calibration pose when ``root_tilt`` is 0."""
     if value is None:
         return hint("run the script with params={'root_tilt': 0} (or drag the slider to 0) "
@@ -80,10 +98,10 @@ def check_untilted_angle(value):
     v = _number(value)
     if v is None:
         return wrong(f"{value!r} is not a number of degrees.")
-    x = _root_x_angle(0.0)
-    if abs(v - x) < 2.0:
+    x = untilted_angle(student)
+    if abs(v - x) < 1.0:
         return correct(f"about {x:.0f} degrees: without the rotate, z aims at LBAK (up and back) "
                        "instead of straight back, so the frame is turned that far about x.")
-    if abs(v + x) < 2.0:
+    if abs(v + x) < 1.0:
         return wrong("right size, wrong sign: the right-hand rule about +x says which way is positive.")
     return wrong(f"not {v:g}: compare the root's z axis with the lab's +Z when root_tilt is 0.")

@@ -9,7 +9,8 @@ from __future__ import annotations
 import numpy as np
 
 from .nb02 import calibration, run_on_calibration
-from . import check_offset, correct, hint, joint_error, wrong
+from . import best_offset, check_offset, correct, hint, joint_error, wrong, OFFSET_TOL
+from .answers import expects
 
 __all__ = ["HIP_SCRIPT", "calibration", "hip_error", "check_hip_width", "check_move_frame"]
 
@@ -36,13 +37,20 @@ def hip_error(result, truth) -> np.ndarray:
     return joint_error(result, truth, "rhips")
 
 
-def check_hip_width(value):
+def best_hip_width(student=None) -> float:
+    """The ``hip_width`` that puts ``rhips`` on ``student``'s true hip joint, inches."""
+    return best_offset(HIP_SCRIPT, "hip_width", "rhips", student)
+
+
+@expects(best_hip_width, tol=OFFSET_TOL)
+def check_hip_width(value, student=None):
     """Exercise 1: the ``hip_width`` that puts ``rhips`` on the true hip joint (calibration pose)."""
     return check_offset(value, HIP_SCRIPT, "hip_width", "rhips", "hip",
                         "try a few values with the slider or with mt.run(..., params={'hip_width': w}) "
-                        "and watch hip_error.")
+                        "and watch hip_error.", student)
 
 
+@expects(lambda: "root")
 def check_move_frame(answer):
     """Exercise 2: along the x axis of which marker's frame does ``move rhips hip_width 0 0`` go?"""
     if answer is None:
@@ -51,7 +59,7 @@ def check_move_frame(answer):
     r = run_on_calibration(HIP_SCRIPT)
     if name == "root" and np.allclose(r.orientation("rhips"), r.orientation("root")):
         return correct("rhips took the root's orientation from `position` (its marker2), so the "
-                       "6 inches are measured along the root's x, which turns with the pelvis.")
+                       "hip width is measured along the root's x, which turns with the pelvis.")
     if name.upper() == "RHIP":
         return wrong("RHIP is a real marker: it has no orientation of its own that could be used "
                      "(and it is marker3 of the `position`, not marker2).")

@@ -12,7 +12,8 @@ import numpy as np
 
 from .nb02 import calibration, run_on_calibration
 from .nb00 import axis_vector
-from . import check_offset, correct, hint, joint_error, wrong
+from . import best_offset, check_offset, correct, hint, joint_error, wrong, OFFSET_TOL
+from .answers import expects
 
 __all__ = ["KNEE_SCRIPT", "calibration", "LEG_MARKERS", "draw_leg_plane", "knee_error", "check_knee_shift",
            "check_lateral_axis"]
@@ -64,12 +65,19 @@ def knee_error(result, truth) -> np.ndarray:
     return joint_error(result, truth, "rknee")
 
 
-def check_knee_shift(value):
+def best_knee_shift(student=None) -> float:
+    """The ``knee_shift`` that puts ``rknee`` closest to ``student``'s true knee joint, inches."""
+    return best_offset(KNEE_SCRIPT, "knee_shift", "rknee", student)
+
+
+@expects(best_knee_shift, tol=OFFSET_TOL)
+def check_knee_shift(value, student=None):
     """Exercise 1: the ``knee_shift`` that puts ``rknee`` on the true knee joint (calibration pose)."""
     return check_offset(value, KNEE_SCRIPT, "knee_shift", "rknee", "knee",
-                        "the knee marker is on the outside of the knee; mind the sign.")
+                        "the knee marker is on the outside of the knee; mind the sign.", student)
 
 
+@expects(lambda: "x+")
 def check_lateral_axis(answer):
     """Exercise 2: which signed axis of ``rknee`` points out of the leg plane to the performer's right?"""
     if answer is None:
@@ -81,8 +89,8 @@ def check_lateral_axis(answer):
     right = r.orientation("root")[:, :, 0]                 # the pelvis's right, in the lab
     knee_axes = r.orientation("rknee") @ v                 # that axis of rknee, in the lab
     if np.nanmin(np.sum(knee_axes * right, axis=1)) > 0.9:
-        return correct("rknee's +x is normal to the leg plane and points outwards, so "
-                       "`move rknee -2 0 0` steps 2 in inwards, from the marker to the joint.")
+        return correct("rknee's +x is normal to the leg plane and points outwards, so a "
+                       "negative knee_shift steps inwards, from the marker to the joint.")
     if np.nanmax(np.sum(knee_axes * right, axis=1)) < -0.9:
         return wrong("that axis is normal to the leg plane but points to the performer's left.")
     return wrong("that axis lies (nearly) in the leg plane; the normal is the one not named in the orient.")

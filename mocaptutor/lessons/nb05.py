@@ -5,9 +5,11 @@ import numpy as np
 
 from .. import errors
 from .nb02 import calibration, run_on_calibration
-from . import check_offset, correct, hint, joint_error, wrong
+from . import best_offset, check_offset, correct, hint, joint_error, wrong, OFFSET_TOL
+from .answers import expects
 
-__all__ = ["ANKLE_SCRIPT", "calibration", "ankle_error", "check_ankle_shift", "check_ankle_axis"]
+__all__ = ["ANKLE_SCRIPT", "calibration", "ankle_error", "check_ankle_shift", "check_ankle_axis", "LEFT_ANKLE_SCRIPT",
+           "best_ankle_shift", "best_left_ankle_shift", "check_left_ankle_shift"]
 
 #: The first pass of the chapter's right leg (13.5.2), every number named.
 ANKLE_SCRIPT = """\
@@ -42,12 +44,46 @@ def ankle_error(result, truth) -> np.ndarray:
     return joint_error(result, truth, "rankle")
 
 
-def check_ankle_shift(value):
+#: The left ankle built with the right ankle's tokens; the sign of the move is the exercise.
+LEFT_ANKLE_SCRIPT = """\
+units in
+param lankle_shift 0      # the left ankle joint from LANK along lankle's x
+
+pass 1
+position lankle LANK LKNE 0
+orient lankle LKNE Y+ LHIP Z+
+move lankle lankle_shift 0 0
+"""
+
+
+def best_ankle_shift(student=None) -> float:
+    """The ``ankle_shift`` that puts ``rankle`` closest to ``student``'s true ankle joint, inches."""
+    return best_offset(ANKLE_SCRIPT, "ankle_shift", "rankle", student)
+
+
+@expects(best_ankle_shift, tol=OFFSET_TOL)
+def check_ankle_shift(value, student=None):
     """Exercise 1: the ``ankle_shift`` that puts ``rankle`` on the true ankle joint (calibration pose)."""
     return check_offset(value, ANKLE_SCRIPT, "ankle_shift", "rankle", "ankle",
-                        "like the knee: the ankle marker is on the outside of the ankle.")
+                        "like the knee: the ankle marker is on the outside of the ankle.", student)
 
 
+def best_left_ankle_shift(student=None) -> float:
+    """The ``lankle_shift`` of :data:`LEFT_ANKLE_SCRIPT` that puts ``lankle`` closest to
+    ``student``'s true left ankle joint, inches."""
+    return best_offset(LEFT_ANKLE_SCRIPT, "lankle_shift", "lankle", student)
+
+
+@expects(best_left_ankle_shift, tol=OFFSET_TOL)
+def check_left_ankle_shift(value, student=None):
+    """Exercise 2: the ``lankle_shift`` of :data:`LEFT_ANKLE_SCRIPT` (the right ankle's tokens on
+    the left leg) that puts ``lankle`` on the true left ankle joint."""
+    return check_offset(value, LEFT_ANKLE_SCRIPT, "lankle_shift", "lankle", "left ankle",
+                        "x = y × z: work out where lankle's +x points on the left leg (inwards or "
+                        "outwards?) before you choose the sign.", student)
+
+
+@expects(lambda: "y+")
 def check_ankle_axis(token):
     """Exercise 2: the token in ``orient rankle RKNE ?? RHIP Z+`` that gives rankle rknee's frame."""
     if token is None:

@@ -5,6 +5,7 @@ import re
 from functools import lru_cache
 from ..paths import script_path
 from . import correct, hint, wrong
+from .answers import expects
 
 #: The straight-leg trial of the notebook: 2 s at 60 Hz, noise-free, seed 0.
 TRIAL = dict(motion="straight_leg", seconds=2.0, rate=60.0, seed=0)
@@ -54,11 +55,8 @@ def _whole(value):
     return int(v) if v.is_integer() else None
 
 
-def check_pairs(answer):
-    """Exercise 1: of the 24 (a1, a2) pairs, how many give a third axis equal to +(e1 x e2)?"""
-    if answer is None:
-        return hint("loop over the 24 pairs, build each frame with frames.frame_from_axes, "
-                     "and compare its third column with np.cross(e1, e2).")
+def pairs_count() -> int:
+    """Of the 24 (a1, a2) pairs, how many give a third axis equal to +(e1 x e2)."""
     import numpy as np
 
     from mocaptutor import frames
@@ -71,7 +69,16 @@ def check_pairs(answer):
         R = frames.frame_from_axes(e1, a1, e2, a2)
         k = 3 - a1.index - a2.index
         n += bool(np.allclose(R[0, :, k], np.cross(e1[0], e2[0])))
-    if _whole(answer) == n:
+    return n
+
+
+@expects(pairs_count, tol=0.5)
+def check_pairs(answer):
+    """Exercise 1: of the 24 (a1, a2) pairs, how many give a third axis equal to +(e1 x e2)?"""
+    if answer is None:
+        return hint("loop over the 24 pairs, build each frame with frames.frame_from_axes, "
+                     "and compare its third column with np.cross(e1, e2).")
+    if _whole(answer) == pairs_count():
         return correct("the sign of the third axis depends on the two signs and on whether "
                         "(a1, a2) is in cyclic order x->y->z")
     return wrong("the third axis is +-(e1 x e2): the signs of a1 and a2 and the order "
@@ -95,8 +102,43 @@ def first_singular_frame(tol=0.01) -> int:
     return int(np.flatnonzero(s < tol)[0])
 
 
+#: The tolerance of exercise 2 (the script's is 0.01).
+WIDER_TOL = 0.05
+
+
+def singular_count(tol=WIDER_TOL) -> int:
+    """Frames of the notebook's trial whose right-knee pass-1 orient has a sine below ``tol``."""
+    import numpy as np
+
+    from mocaptutor.singular import singular_measure
+
+    m = straight_leg().trial.markers
+    return int(np.sum(singular_measure(m["RKNE"], m["RANK"], m["RHIP"]) < tol))
+
+
+@expects(singular_count, tol=0.5)
+def check_singular_count(answer):
+    """Exercise 2: how many frames the knee's orient flags at the wider tolerance :data:`WIDER_TOL`."""
+    if answer is None:
+        return hint("singular_measure(RKNE, RANK, RHIP) is the sine of the angle at the knee marker "
+                    "in every frame; count the frames below the new tolerance.")
+    n = _whole(answer)
+    if n is None:
+        return wrong(f"{answer!r} is not a whole number of frames.")
+    want = singular_count()
+    if n == want:
+        return correct("a wider tolerance flags the nearly straight frames around the straight "
+                       "phase too: there the plane exists but is poorly defined, and noise would "
+                       "swing it.")
+    if n == singular_count(0.01):
+        return wrong("that is the count at the script's tolerance 0.01; the question asks about "
+                     "the wider one.")
+    return wrong(f"{n} is {'too many' if n > want else 'too few'}; count the frames whose sine is "
+                 "below the new tolerance.")
+
+
 def check_first_frame(answer):
-    """Exercise 2: the first frame (0-based) in which the knee orient is singular at tol = 0.01."""
+    """Former exercise 2 (its answer, 0, cannot be kept off the page): the first frame (0-based) in which the knee orient is singular at tol = 0.01."""
     if answer is None:
         return hint("compute singular_measure(RKNE, RANK, RHIP) over the trial and find the "
                      "first frame below 0.01 (or read the run's reports).")

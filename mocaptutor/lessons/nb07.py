@@ -6,6 +6,7 @@ import numpy as np
 
 from ..paths import script_path
 from . import correct, hint, wrong
+from .answers import expects
 
 #: The chapter's knee line of pass 2, and the same line with the sign of Z the first pass uses.
 PASS2_KNEE = "orient rknee rankle Y- rhips Z-"
@@ -47,6 +48,14 @@ def _number(value):
     return v if np.isfinite(v) else None
 
 
+def knee_y() -> float:
+    """The median over frames of the knee's y angle (ZXY, third) after the chapter's pass 2, degrees."""
+    import mocaptutor as mt
+
+    return float(np.median(mt.run(chapter_script(), walk().trial).angles("rknee")[:, 2]))
+
+
+@expects(knee_y, tol=5.0, reveals=lambda: [(knee_y() - 360.0 * np.sign(knee_y()), 5.0)])
 def check_knee_y(answer):
     """Exercise 1: the knee's y angle (degrees) after pass 2 of the chapter's script."""
     if answer is None:
@@ -54,9 +63,7 @@ def check_knee_y(answer):
     v = _number(answer)
     if v is None:
         return wrong(f"{answer!r} is not a number of degrees.")
-    import mocaptutor as mt
-
-    y = float(np.median(mt.run(chapter_script(), walk().trial).angles("rknee")[:, 2]))
+    y = knee_y()
     if abs(((v - y) + 180.0) % 360.0 - 180.0) < 5.0:
         return correct(f"about {y:.0f} degrees: Z- instead of Z+ turns the knee frame half a turn "
                        "about its own y axis, a difference of convention, not of motion.")
@@ -71,6 +78,7 @@ def pass1_range(joint="lknee") -> float:
     return float(np.nanmax(d) - np.nanmin(d))
 
 
+@expects(lambda: pass1_range("lknee"), tol=0.02)
 def check_thigh_range(answer):
     """Exercise 2: how much (inches, max - min) the left thigh's pass-1 length varies."""
     if answer is None:

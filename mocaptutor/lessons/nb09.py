@@ -6,8 +6,9 @@ import numpy as np
 
 from ..paths import script_path
 from . import correct, hint, wrong
+from .answers import expects
 
-#: The parameters the notebook starts off (the performer's values: 45, 2, 2, 6).
+#: The parameters the notebook starts off (none is right for any student's performer).
 START = {"root_tilt": 35.0, "knee_offset": 3.0, "ankle_offset": 1.2, "hip_width": 5.0}
 
 #: The joints whose angles are matched against the known pose.
@@ -22,12 +23,12 @@ def full_body():
     return mt.load_script(script_path("full_body.mcs"))
 
 
-@lru_cache(maxsize=1)
-def calibration():
-    """The synthetic performer holding the calibration pose: 0.5 s at 30 Hz, no noise."""
-    from mocaptutor import synth
+def calibration(student=None):
+    """``student``'s performer holding the calibration pose (:mod:`mocaptutor.lessons.performers`):
+    its own proportions and marker placement, 1 s at 30 Hz, no noise."""
+    from .nb02 import calibration as _calibration
 
-    return synth.perform("calibration", seconds=0.5, rate=30.0, seed=0)
+    return _calibration(student)
 
 
 @lru_cache(maxsize=1)
@@ -38,20 +39,42 @@ def walk():
     return synth.perform("walk", seconds=2.2, rate=60.0, noise_mm=1.0, tissue_mm=8.0, seed=4)
 
 
-def pose_error(params, joints=None) -> dict:
+def pose_error(params, joints=None, student=None) -> dict:
     """RMS difference (degrees) between the processed and the known calibration angles, per joint."""
     import mocaptutor as mt
+    from ..angles import angle_difference
 
-    cal = calibration()
+    cal = calibration(student)
     r = mt.run(full_body(), cal.trial, params=dict(params))
     out = {}
     for j in joints or JOINTS:
-        d = (r.angles(j) - cal.truth.angles(j) + 180.0) % 360.0 - 180.0
+        d = angle_difference(r.angles(j), cal.truth.angles(j))
         out[j] = float(np.sqrt(np.mean(d ** 2)))
     return out
 
 
-def check_params(answer):
+_BEST = {}
+
+
+def best_params(student=None) -> dict:
+    """The four parameters of :data:`START` fitted to ``student``'s calibration pose
+    (``calibrate.fit_pose``, from :data:`START`)."""
+    from .performers import DEFAULT_STUDENT
+
+    key = DEFAULT_STUDENT if student is None else int(student)
+    if key not in _BEST:
+        from mocaptutor import calibrate
+
+        cal = calibration(key)
+        fit = calibrate.fit_pose(full_body(), cal.trial, cal.truth, free=list(START), start=START,
+                                 joints=JOINTS)
+        _BEST[key] = {k: float(fit.params[k]) for k in START}
+    return dict(_BEST[key])
+
+
+@expects(best_params, tol={"root_tilt": 0.3, "knee_offset": 0.03, "ankle_offset": 0.03,
+                           "hip_width": 0.03})
+def check_params(answer, student=None):
     """Exercise 1: values of the four started-off parameters that make the pose read its angles."""
     if answer is None:
         return hint("drag the sliders until the solid lines sit on the dashed ones, then copy "
@@ -68,7 +91,7 @@ def check_params(answer):
     if not all(np.isfinite(v) for v in values.values()):
         return wrong("every value must be a finite number.")
     try:
-        err = pose_error(values)
+        err = pose_error(values, student=student)
     except Exception as exc:  # a value that breaks the script is a wrong answer, not a crash
         return wrong(f"the script does not run with these values ({type(exc).__name__}: {exc}).")
     worst = max(err, key=lambda j: err[j] if np.isfinite(err[j]) else np.inf)
@@ -77,23 +100,25 @@ def check_params(answer):
     return wrong(f"{worst} is still {err[worst]:.1f} degrees off the known pose.")
 
 
-def strongest(joint="rhips") -> str:
+def strongest(joint="rhips", student=None) -> str:
     """The parameter of :data:`START` with the largest RMS effect on ``joint``'s angles."""
     from mocaptutor import calibrate
 
-    cal = calibration()
+    cal = calibration(student)
     tab = calibrate.sensitivity_table(full_body(), cal.trial, params=list(START),
                                       values=START, joints=[joint])
     return max(tab, key=lambda p: tab[p][joint])
 
 
-def check_strongest(answer):
+@expects(lambda student=None: strongest("rhips", student))
+def check_strongest(answer, student=None):
     """Exercise 2: which started-off parameter moves the right hip's angles most per unit."""
     if answer is None:
-        return hint("look at the sensitivity table: the rhips column, largest number.")
+        return hint("calibrate.sensitivity_table(...) gives degrees per unit for each parameter "
+                    "and joint: compare the numbers for rhips.")
     if not isinstance(answer, str) or answer not in START:
         return wrong(f"answer with one of {', '.join(START)} (a string).")
-    best = strongest("rhips")
+    best = strongest("rhips", student)
     if answer == best:
         return correct(f"{best}: a small error in it shows up as a big error in the hip's angles, "
                        "so it is the one to measure most carefully.")

@@ -6,6 +6,7 @@ import numpy as np
 
 from ..paths import real_path, script_path
 from . import correct, hint, wrong
+from .answers import expects
 
 #: The Vicon trials (BTKData, Plug-in Gait lower body, FlatFoot on): a walk and a standing trial.
 MOTION = ("btk_pig_lowerbody", "PiG_Motion3_FF.c3d")
@@ -45,6 +46,7 @@ def knee_rms(side) -> float:
     return float(np.sqrt(np.mean(d ** 2)))
 
 
+@expects(lambda: chapter_params()["rkneeoff"], tol=0.5)
 def check_knee_offset(answer):
     """Exercise 1: the right knee offset (mm, marker centre to knee centre) from the subject's
     knee width and the marker diameter."""
@@ -64,6 +66,13 @@ def check_knee_offset(answer):
                  "from the knee's centre.")
 
 
+def better_knee() -> str:
+    """The knee ('L' or 'R') whose chapter-method flexion is closer to Nexus's (smaller RMS)."""
+    rms = {s: knee_rms(s) for s in "LR"}
+    return min(rms, key=rms.get)
+
+
+@expects(better_knee, reveals=lambda: [(knee_rms(s), 0.05) for s in "LR"])
 def check_better_knee(answer):
     """Exercise 2: which knee ('L' or 'R') the chapter's method follows more closely (smaller RMS)."""
     if answer is None:
@@ -71,8 +80,9 @@ def check_better_knee(answer):
     if not isinstance(answer, str) or answer.strip().upper()[:1] not in ("L", "R"):
         return wrong("answer 'L' or 'R'.")
     rms = {s: knee_rms(s) for s in "LR"}
-    best = min(rms, key=rms.get)
+    best = better_knee()
     if answer.strip().upper()[:1] == best:
         return correct(f"{best}: {rms[best]:.1f} against {rms['L' if best == 'R' else 'R']:.1f} degrees "
                        "RMS.")
-    return wrong(f"compare again: {rms['L']:.2f} (L) and {rms['R']:.2f} (R)? Compute them first.")
+    return wrong("not that one. Compute the RMS difference from Nexus for each knee, "
+                 "sqrt(mean((ours - nexus)**2)), and compare the two numbers.")

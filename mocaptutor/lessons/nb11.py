@@ -6,6 +6,7 @@ import numpy as np
 
 from ..paths import script_path
 from . import correct, hint, wrong
+from .answers import expects
 
 #: Joints shown in the locality and feed-forward tables.
 JOINTS = ["root", "rhips", "rknee", "rankle", "lhips", "lknee", "lankle", "spine", "rshoulder"]
@@ -63,6 +64,7 @@ def changed_by(marker: str, threshold: float = 0.01) -> set:
     return {j for j, v in ch.items() if v > threshold}
 
 
+@expects(lambda: changed_by("RANK"))
 def check_rank_joints(answer):
     """Exercise 1: the joints (of JOINTS) whose angles change when RANK is misplaced."""
     if answer is None:
@@ -94,6 +96,7 @@ def ankle_drop() -> float:
     return float(np.nanmin(w.truth.position("rankle")[:, 1]) - np.nanmin(r.position("rankle")[:, 1]))
 
 
+@expects(ankle_drop, tol=0.1)
 def check_ankle_drop(answer):
     """Exercise 2: how many inches lower the ankle's lowest point is with both leg bones 1 in long."""
     if answer is None:
