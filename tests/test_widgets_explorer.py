@@ -185,7 +185,9 @@ def test_unchanged_joints_keep_their_angles_and_the_readout_matches(ex):
     a = ex.result.angles("rknee")[321]
     for c in range(3):
         if np.isfinite(a[c]):
-            assert f'data-axis="{c}">{a[c]:8.2f}<' in ex.readout.value
+            # two decimals, and a value that rounds to zero reads 0.00, never -0.00
+            shown = f"{round(float(a[c]), 2) + 0.0:.2f}"
+            assert f'data-axis="{c}">{shown}<' in ex.readout.value
     assert "readout" in ex.history[-1]
 
 
@@ -211,3 +213,29 @@ def test_camera_frames_the_performer_and_follows(ex):
                                np.array(sc.camera.position) - np.array(sc.controls.target))
     assert np.linalg.norm(np.array(sc.camera.position) - np.array(sc.controls.target)) \
         == pytest.approx(d)
+
+
+def test_no_readout_shows_minus_zero(ex):
+    ex.set_frame(321)
+    assert "-0.00<" not in ex.readout.value
+    from mocaptutor.widgets.plots import degrees
+
+    assert degrees(-0.004) == "0.00" and degrees(-0.006) == "-0.01" and degrees(float("nan")) == "—"
+
+
+def test_the_distance_to_the_true_joint_follows_the_slider():
+    from mocaptutor import synth
+    from mocaptutor.lessons import nb04
+
+    w = synth.perform("walk", seconds=0.5, rate=30.0, seed=1)
+    ex = Explorer(nb04.KNEE_SCRIPT, w.trial, truth=w.truth, focus="rknee", plots=False)
+    assert ex.distances == ["rknee"] and ex.scene.focus == "rknee"
+    assert ex.scene.named_labels == ["rknee", "rhips"] and ex.label_toggle is not None
+    assert ex.distance("rknee") < 0.01                       # the book's -2 on the book's performer
+    assert 'class="mt-distance" data-joint="rknee">0.00' in ex.distance_readout.value
+    ex.set_param("knee_shift", -3.0)
+    assert ex.distance("rknee") == pytest.approx(1.0, abs=0.01)
+    assert 'data-joint="rknee">1.00' in ex.distance_readout.value
+    ex.label_toggle.value = True
+    assert all(s.visible for n, s in ex.scene.label_sprites.items()
+               if n in w.trial.markers)

@@ -163,3 +163,71 @@ def test_angle_colours_follow_the_axis_like_the_tripods():
     assert _colours("ZXY") == [blue, red, green]
     assert _colours("xyz") == [red, green, blue]
     assert len(set(_colours("ZXZ"))) == 3
+
+
+# --- colours follow the axis letters -------------------------------------------------------
+from matplotlib.colors import to_hex  # noqa: E402
+
+from mocaptutor.angles import SEQUENCES  # noqa: E402
+from mocaptutor.widgets.plots import AXIS_COLOURS, axis_colours  # noqa: E402
+
+RED, GREEN, BLUE = "#d62728", "#2ca02c", "#1f5fd4"
+
+
+def test_the_course_colours_are_x_red_y_green_z_blue():
+    assert AXIS_COLOURS == {"X": RED, "Y": GREEN, "Z": BLUE}
+
+
+@pytest.mark.parametrize("seq", SEQUENCES)
+def test_every_sequence_colours_each_angle_by_its_axis(seq):
+    t = np.arange(20) / 10
+    p = AnglePlots(["j"], t, {"j": np.c_[t, t, t]}, sequences={"j": seq})
+    got = [to_hex(ln.get_color()) for ln in p.lines["j"]]
+    letters = seq.upper()
+    for k, c in enumerate(letters):
+        if c in letters[:k]:                 # a proper Euler sequence's repeated axis: grey
+            assert got[k] == "#7f7f7f"
+        else:
+            assert got[k] == AXIS_COLOURS[c], (seq, k, got)
+    assert [ln.get_label() for ln in p.lines["j"]] == list(seq)
+
+
+NAMED = """\
+units in
+position root A B 0
+orient root B y+ C z+
+position knee B C 0
+orient knee C y- A z+
+joint root
+joint knee root
+angles KneeFlexion root knee ZXY sign=-++ order=213
+angles KneeYXZ root knee YXZ order=132
+angles KneeZXZ root knee ZXZ order=321
+"""
+
+
+@pytest.mark.parametrize("name,letters,labels", [
+    ("KneeFlexion", "XZY", ["flexion (-X)", "abduction (Z)", "rotation (Y)"]),
+    ("KneeYXZ", "YZX", ["flexion (Y)", "abduction (Z)", "rotation (X)"]),
+    ("KneeZXZ", "ZXZ", ["flexion (Z)", "abduction (X)", "rotation (Z)"]),
+    ("knee", "ZXY", ["Z", "X", "Y"]),
+])
+def test_named_outputs_carry_their_names_and_the_colours_of_their_axes(name, letters, labels):
+    import mocaptutor as mt
+    from mocaptutor.widgets import angle_plots
+    from mocaptutor.widgets.data import angle_axes
+
+    script = mt.parse_script(NAMED)
+    assert angle_axes(script, name) == (letters, labels)
+    f = 6
+    rng = np.random.default_rng(0)
+    trial = mt.Trial.from_arrays({"A": rng.normal(size=(f, 3)) + [0, 30, 0],
+                                  "B": rng.normal(size=(f, 3)) + [0, 15, 0],
+                                  "C": rng.normal(size=(f, 3)) + [1, 0, 3]}, rate=10.0)
+    p = angle_plots(mt.run(script, trial), joints=[name])
+    got = [to_hex(ln.get_color()) for ln in p.lines[name]]
+    assert got == axis_colours(letters)
+    for k, c in enumerate(letters):
+        if c not in letters[:k]:
+            assert got[k] == AXIS_COLOURS[c]
+    assert [ln.get_label() for ln in p.lines[name]] == labels

@@ -106,3 +106,51 @@ def test_z_up_data_is_turned_for_display_only():
     np.testing.assert_allclose(R[:, 2], [0, 1, 0], atol=1e-12)   # the lab's z axis is up
     assert np.isclose(np.linalg.det(R), 1.0)
     assert d.to_display("y") is d
+
+
+def test_focus_aims_the_camera_at_that_marker_from_closer_up():
+    wide = Scene(_data())
+    sc = Scene(_data(), focus="knee")
+    np.testing.assert_allclose(sc.controls.target, _data().positions["knee"][0], atol=1e-6)
+    d = np.linalg.norm(np.subtract(sc.camera.position, sc.controls.target))
+    assert d == pytest.approx(sc.distance) and sc.distance < wide.distance
+    with pytest.raises(KeyError, match="focus 'nose'"):
+        Scene(_data(), focus="nose")
+
+
+def test_tripods_scale_with_the_view():
+    wide, close = Scene(_data()), Scene(_data(), focus="knee")
+    assert wide.tripod_size == pytest.approx(0.1 * wide.distance)
+    assert close.tripod_size < wide.tripod_size
+    assert Scene(_data(), tripod_size=3.0).tripod_size == 3.0
+
+
+def test_named_labels_show_the_others_on_hover_or_toggle():
+    sc = Scene(_data(), labels=["knee"])
+    assert set(sc.label_sprites) == {"A", "B", "root", "knee"}      # every name exists ...
+    assert sc.label_sprites["knee"].visible
+    assert not sc.label_sprites["A"].visible and not sc.label_sprites["root"].visible
+    assert sc.picker is not None                                    # ... the others on hover
+    sc.picker.index = 0                                             # the mouse is over A
+    assert sc.label_sprites["A"].visible and not sc.label_sprites["B"].visible
+    sc.picker.index = None
+    assert not sc.label_sprites["A"].visible
+    sc.show_all_labels()
+    assert all(s.visible for s in sc.label_sprites.values())
+    sc.show_all_labels(False)
+    assert not sc.label_sprites["B"].visible and sc.label_sprites["knee"].visible
+
+
+def test_a_plane_is_a_translucent_triangle_that_follows_the_frame():
+    d = _data()
+    sc = Scene(d, planes=[("A", "B", "knee")])
+    assert sc.planes.visible and sc.planes.material.transparent
+    assert 0 < sc.planes.material.opacity < 1
+    for f in (0, 3):
+        sc.set_frame(f)
+        np.testing.assert_allclose(sc.buffers()["planes"],
+                                   [d.real["A"][f], d.real["B"][f], d.positions["knee"][f]],
+                                   rtol=1e-6)
+    with pytest.raises(KeyError):
+        Scene(d, planes=[("A", "B", "Q")])
+    assert not Scene(d).planes.visible

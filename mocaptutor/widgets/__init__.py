@@ -80,7 +80,7 @@ def angle_plots(result, joints=None, truth=None, **kwargs):
     AnglePlots
         Displays as an image; ``.figure`` is the matplotlib Figure.
     """
-    from .data import joint_names, joint_sequence
+    from .data import angle_axes, joint_names
 
     script = result.script
     names = list(joints) if joints is not None else (
@@ -97,6 +97,7 @@ def angle_plots(result, joints=None, truth=None, **kwargs):
                 tr[j] = truth.angles(j)
             except (KeyError, ValueError, AttributeError):
                 pass
-    seq = {j: joint_sequence(script.joints, j) for j in names}
-    return AnglePlots(names, result.time, angles, sequences=seq, truth=tr or None,
-                      singular=singular, **kwargs)
+    axes = {j: angle_axes(script, j) for j in names}
+    kwargs.setdefault("labels", {j: labels for j, (_, labels) in axes.items()})
+    return AnglePlots(names, result.time, angles, sequences={j: a[0] for j, a in axes.items()},
+                      truth=tr or None, singular=singular, **kwargs)

@@ -12,7 +12,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-__all__ = ["MotionData", "joint_pairs", "guess_up"]
+__all__ = ["MotionData", "joint_pairs", "guess_up", "angle_axes", "OUTPUT_COMPONENTS"]
 
 
 def guess_up(data) -> str:
@@ -100,6 +100,50 @@ def joint_sequence(joints, name, default="ZXY") -> str:
         elif str(getattr(j, "name", None) or getattr(j, "child", None)) == name:
             return str(getattr(j, "sequence", None) or default)
     return default
+
+
+#: What the three numbers of a named ``angles`` output mean, in the clinical order such
+#: outputs follow (Plug-in Gait and the chapter's scripts alike): sagittal, frontal,
+#: transverse plane.
+OUTPUT_COMPONENTS = ("flexion", "abduction", "rotation")
+
+
+def angle_axes(script, name, default="ZXY"):
+    """The axis letters and labels of the three numbers that ``name``'s angles give.
+
+    A joint's angles are its sequence's three turns in order, so ``ZXY`` gives the
+    letters ``"ZXY"`` and the labels ``["Z", "X", "Y"]``. A named ``angles`` output
+    (``angles RKneeFlexion rhips rknee ZXY sign=-++ order=213``) reorders and signs
+    them: its number i turns about ``SEQ[order[i]]``, so the letters are ``"XZY"`` and
+    the labels name what each number is, with the axis and sign it comes from:
+    ``["flexion (-X)", "abduction (Z)", "rotation (Y)"]``.
+
+    Parameters
+    ----------
+    script : Script or None
+    name : str
+        A joint or an ``angles`` output of ``script``.
+    default : str
+        The sequence of a joint that declares none.
+
+    Returns
+    -------
+    letters : str
+        Three upper-case letters: the axis each number turns about (colours follow them:
+        x red, y green, z blue).
+    labels : list of str
+    """
+    for a in getattr(script, "angle_outputs", None) or ():
+        if a.name == name:
+            seq = str(a.sequence).upper()
+            order = tuple(getattr(a, "order", (0, 1, 2)) or (0, 1, 2))
+            sign = tuple(getattr(a, "sign", (1, 1, 1)) or (1, 1, 1))
+            letters = "".join(seq[o] for o in order)
+            labels = [f"{OUTPUT_COMPONENTS[i]} ({'-' if sign[i] < 0 else ''}{letters[i]})"
+                      for i in range(3)]
+            return letters, labels
+    seq = joint_sequence(getattr(script, "joints", None), name, default)
+    return seq.upper(), list(seq)
 
 
 @dataclass

@@ -19,8 +19,8 @@ import time
 import numpy as np
 
 from .controls import CommandStepper, FrameScrubber, ParamSliders
-from .data import MotionData, guess_up, joint_names, joint_sequence
-from .plots import AnglePlots
+from .data import MotionData, angle_axes, guess_up, joint_names
+from .plots import AnglePlots, degrees
 from .scene import Scene
 
 __all__ = ["Explorer"]
@@ -65,8 +65,10 @@ class Explorer:
         First frame shown.
     width, height : int
         Canvas size in pixels.
-    labels : {"auto", "all", "virtual", "real", None}
-        Marker labels in the scene (see :class:`Scene`).
+    labels : {"auto", "all", "virtual", "real", None} or list of str
+        Marker labels in the scene (see :class:`Scene`). A list names the markers the
+        lesson talks about; the others show under the mouse, or all with the
+        "all labels" toggle. Default with ``focus``: the focus and its parent joint.
     continuous_update : bool
         Re-run while a parameter slider is dragged (True) or on release (False).
     sliders : list of str, optional
@@ -82,6 +84,16 @@ class Explorer:
         have +Z up. ``"auto"`` uses the trial's ``up`` attribute when it has
         one, else guesses from the markers (:func:`~mocaptutor.widgets.data.guess_up`).
         Display only: numbers and angles are not changed.
+    focus : str, optional
+        The marker the lesson is about (``"rknee"``): the camera aims at it from
+        close up and follows it.
+    distances : list of str, optional
+        Joints whose distance from the true joint (``truth.position``) is shown live
+        under the scene, at the current frame and as the mean over the trial (class
+        ``mt-distance``). Default with ``truth`` and ``focus``: the focus, when the truth
+        has it.
+    planes : list of tuple of 3 str, optional
+        Translucent triangles between three markers (see :class:`Scene`).
 
     Attributes
     ----------
@@ -113,7 +125,8 @@ class Explorer:
 
     def __init__(self, script, trial, truth=None, params=None, joints=None, frame=0,
                  width=640, height=460, labels="auto", continuous_update=False, plots=True,
-                 run_kwargs=None, up="auto", sliders=None):
+                 run_kwargs=None, up="auto", sliders=None, focus=None, distances=None,
+                 planes=None):
         import ipywidgets as widgets
 
         import mocaptutor as mt
@@ -145,8 +158,11 @@ class Explorer:
                                        / self.data.rate), dtype=float)
         self.frame = int(np.clip(frame, 0, max(self.n_frames - 1, 0)))
 
+        self.focus = focus
+        if labels == "auto" and focus is not None:
+            labels = [focus, *self._parent_of(focus)]
         self.scene = Scene(self.data, names=self.names, frame=self.frame, width=width,
-                           height=height, labels=labels)
+                           height=height, labels=labels, focus=focus, planes=planes)
         self.scrubber = FrameScrubber(self.n_frames, self.data.rate, frame=self.frame,
                                       on_change=self._frame_changed)
         self.stepper = CommandStepper(self.commands, getattr(self.script, "text", ""),
@@ -164,17 +180,37 @@ class Explorer:
 
         self.joints = list(joints) if joints is not None else self._default_joints()
         self.sequences = {j: self._sequence(j) for j in self.joints}
+        self.angle_labels = {j: angle_axes(self.script, j)[1] for j in self.joints}
+        if distances is None:
+            distances = ([focus] if truth is not None and focus is not None
+                         and _safe(getattr(truth, "position", None), focus) is not None else [])
+        self.distances = list(distances)
+        self._true_positions = {j: np.asarray(truth.position(j), dtype=float)
+                                for j in self.distances} if self.distances else {}
         self._truth = self._truth_angles()
         self.plots = None
         if plots and self.joints:
             angles, singular = self._angles()
             self.plots = AnglePlots(self.joints, self.time, angles, sequences=self.sequences,
-                                    truth=self._truth, singular=singular, frame=self.frame)
+                                    truth=self._truth, singular=singular, frame=self.frame,
+                                    labels=self.angle_labels)
         self.readout = widgets.HTML()
+        self.distance_readout = widgets.HTML()
         self.status = widgets.HTML()
         self._update_readout()
 
-        left = widgets.VBox([self.scene.renderer, self.scrubber.widget],
+        under = [self.scene.renderer, self.scrubber.widget]
+        self.label_toggle = None
+        if len(self.scene.named_labels) < len(self.scene.label_sprites):
+            self.label_toggle = widgets.ToggleButton(
+                value=False, description="all labels", icon="tag",
+                tooltip="show every marker's name (the others show under the mouse)",
+                layout=widgets.Layout(width="120px"))
+            self.label_toggle.observe(lambda ch: self.scene.show_all_labels(ch["new"]), "value")
+            under.append(self.label_toggle)
+        if self.distances:
+            under.append(self.distance_readout)
+        left = widgets.VBox(under,
                             layout=widgets.Layout(flex="0 0 auto", width=f"{int(width) + 8}px"))
         right = widgets.VBox([self.stepper.view.widget],
                              layout=widgets.Layout(flex="1 1 auto", margin="0 0 0 8px"))
@@ -210,10 +246,14 @@ class Explorer:
         return names
 
     def _sequence(self, name):
-        for a in getattr(self.script, "angle_outputs", []):
-            if a.name == name:
-                return a.sequence
-        return joint_sequence(getattr(self.script, "joints", []), name)
+        """The axis letters of ``name``'s three angles, as shown (a named output's reordered)."""
+        return angle_axes(self.script, name)[0]
+
+    def _parent_of(self, name):
+        for j in getattr(self.script, "joints", []) or ():
+            if getattr(j, "name", None) == name and getattr(j, "parent", None):
+                return [j.parent]
+        return []
 
     def _truth_angles(self):
         if self.truth is None:
@@ -345,19 +385,58 @@ class Explorer:
         rows = []
         for j in self.joints:
             a = self._joint_angles(j)
-            seq = self.sequences.get(j, "ZXY")
+            names = self.angle_labels.get(j) or list(self.sequences.get(j, "ZXY"))
             if a is None:
                 continue
             cells = "".join(
-                f'<td style="padding:0 8px; text-align:right">{seq[c]} '
+                f'<td style="padding:0 8px; text-align:right">{html.escape(names[c])} '
                 f'<span class="mt-angle" data-joint="{html.escape(j)}" data-axis="{c}">'
-                f'{a[i, c]:8.2f}</span>°</td>'
+                f'{degrees(a[i, c])}</span>°</td>'
                 for c in range(3))
             rows.append(f"<tr><td><b>{html.escape(j)}</b></td>{cells}</tr>")
         self.readout.value = (f'<table class="mt-angle-readout" style="font-family:monospace">'
                               f'<caption style="text-align:left">angles at frame {i}</caption>'
                               f'{"".join(rows)}</table>') if rows else ""
+        self._update_distances()
         self.timings["readout"] = time.perf_counter() - t0
+
+    def distance(self, joint, frame=None):
+        """Distance of ``joint`` from the true joint, at ``frame`` (default: the current one).
+
+        Returns
+        -------
+        float
+            In the trial's units; NaN where the joint is undefined.
+        """
+        i = self.frame if frame is None else int(frame)
+        d = self._distance_series(joint)
+        return float(d[i]) if d is not None else float("nan")
+
+    def _distance_series(self, joint):
+        p = _safe(self.result.position, joint)
+        t = self._true_positions.get(joint)
+        if p is None or t is None:
+            return None
+        return np.linalg.norm(np.asarray(p, dtype=float) - t, axis=1)
+
+    def _update_distances(self):
+        if not self.distances:
+            return
+        units = html.escape(str(self.data.units or getattr(self.trial, "units", "") or ""))
+        rows = []
+        for j in self.distances:
+            d = self._distance_series(j)
+            if d is None:
+                continue
+            now = d[self.frame]
+            mean = float(np.nanmean(d)) if np.any(np.isfinite(d)) else float("nan")
+            rows.append(
+                f'<div>{html.escape(j)} is <b><span class="mt-distance" data-joint="{html.escape(j)}">'
+                f'{degrees(now, 3)}</span> {units}</b> from the true joint here '
+                f'(mean over the trial <span class="mt-distance-mean" data-joint="{html.escape(j)}">'
+                f'{degrees(mean, 3)}</span> {units})</div>')
+        self.distance_readout.value = ('<div class="mt-distance-readout" style="font-family:monospace">'
+                                       + "".join(rows) + "</div>")
 
     # --- the same paths from Python ----------------------------------------------------------
     def set_param(self, name, value):

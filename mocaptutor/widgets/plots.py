@@ -30,23 +30,47 @@ import zlib
 
 import numpy as np
 
-__all__ = ["AnglePlots", "BandedPNG", "runs"]
+__all__ = ["AnglePlots", "BandedPNG", "runs", "axis_colours", "AXIS_COLOURS", "degrees"]
 
 _COMPONENT_COLOURS = ("#d62728", "#2ca02c", "#1f5fd4")  # x red, y green, z blue, as the tripods
+#: Plot colour of each axis letter: x red, y green, z blue, as the tripods of the scene.
+AXIS_COLOURS = dict(zip("XYZ", _COMPONENT_COLOURS))
+_REPEAT = "#7f7f7f"
 
 
-def _colours(seq: str) -> list:
-    """A colour for each angle of a sequence, by the axis it turns about (``'ZXY'``: blue, red, green).
+def axis_colours(letters: str) -> list:
+    """A colour for each angle, by the axis it turns about: ``'ZXY'`` gives blue, red, green.
 
-    A proper Euler sequence turns about its first axis twice; the third angle is then drawn grey.
+    ``letters`` are the axes of the three numbers in the order they are shown: a joint's
+    sequence, or the reordered letters of a named output (:func:`~mocaptutor.widgets.data.angle_axes`).
+    An axis that turns twice (a proper Euler sequence such as ``ZXZ``) is drawn grey the
+    second time.
+
+    Examples
+    --------
+    >>> axis_colours("ZXY") == [AXIS_COLOURS["Z"], AXIS_COLOURS["X"], AXIS_COLOURS["Y"]]
+    True
     """
-    seq = str(seq).upper()
+    seq = str(letters).upper()
     if len(seq) != 3 or any(c not in "XYZ" for c in seq):
         return list(_COMPONENT_COLOURS)
-    colours = [_COMPONENT_COLOURS["XYZ".index(c)] for c in seq]
-    if seq[0] == seq[2]:
-        colours[2] = "#7f7f7f"
+    colours = [AXIS_COLOURS[c] for c in seq]
+    for i in range(1, 3):
+        if seq[i] in seq[:i]:
+            colours[i] = _REPEAT
     return colours
+
+
+_colours = axis_colours
+
+
+def degrees(value, digits=2) -> str:
+    """``value`` in degrees as text with ``digits`` decimals, never ``-0.00``; ``'—'`` for NaN."""
+    v = float(value)
+    if not np.isfinite(v):
+        return "—"
+    v = round(v, digits) + 0.0        # -0.0 + 0.0 is 0.0
+    return f"{v:.{digits}f}"
 
 
 def runs(mask) -> list:
@@ -189,6 +213,10 @@ class AnglePlots:
         Inches per row of axes.
     ncols : int, optional
         Default 1 up to three joints, else 2.
+    labels : dict of str to list of str, optional
+        The legend's names of each joint's three numbers (default: the letters of its
+        sequence). ``sequences`` then gives the axis letter of each number, in the same
+        order, for the colours (:func:`axis_colours`).
 
     Attributes
     ----------
@@ -209,7 +237,7 @@ class AnglePlots:
     SHRINK_AFTER = 3
 
     def __init__(self, joints, time, angles, sequences=None, truth=None, singular=None,
-                 frame=0, width=7.0, dpi=80, row_height=1.6, ncols=None):
+                 frame=0, width=7.0, dpi=80, row_height=1.6, ncols=None, labels=None):
         import ipywidgets as widgets
         from matplotlib.backends.backend_agg import FigureCanvasAgg
         from matplotlib.figure import Figure
@@ -217,6 +245,7 @@ class AnglePlots:
         self.joints = list(joints)
         self.time = np.asarray(time, dtype=float)
         self.sequences = {j: (sequences or {}).get(j, "ZXY") for j in self.joints}
+        self.labels = {j: list((labels or {}).get(j) or list(self.sequences[j])) for j in self.joints}
         n = max(len(self.joints), 1)
         ncols = ncols or (1 if n <= 3 else 2)
         nrows = int(np.ceil(n / ncols))
@@ -232,7 +261,7 @@ class AnglePlots:
         for j, ax in self.axes.items():
             seq = self.sequences[j]
             colours = _colours(seq)
-            self.lines[j] = [ax.plot(self.time, nan, color=c, lw=1.3, label=seq[k],
+            self.lines[j] = [ax.plot(self.time, nan, color=c, lw=1.3, label=self.labels[j][k],
                                      animated=True)[0]
                              for k, c in enumerate(colours)]
             self.truth_lines[j] = [ax.plot(self.time, nan, color=c, lw=1.0, ls="--",
@@ -241,7 +270,8 @@ class AnglePlots:
             self.cursors[j] = ax.axvline(self.time[0] if self.time.size else 0,
                                          color="#555555", lw=0.8, animated=True)
             self._spans[j] = []
-            ax.set_title(f"{j} ({seq})", fontsize=9, loc="left")
+            named = self.labels[j] != list(seq)
+            ax.set_title(f"{j}" if named else f"{j} ({seq})", fontsize=9, loc="left")
             ax.set_ylabel("deg", fontsize=8)
             ax.tick_params(labelsize=7)
             ax.grid(True, lw=0.3)

@@ -157,16 +157,26 @@ class Scene:
     width, height : int
         Size of the canvas in pixels.
     tripod_size : float, optional
-        Axis length in data units; default 12 % of the subject's size.
-    labels : {"auto", "all", "virtual", "real", None}
+        Axis length in data units. Default: a tenth of the camera's distance, so that
+        a tripod looks the same size whether the view shows a whole walk, one leg or
+        a single frame (at least 5 % of the subject's size).
+    labels : {"auto", "all", "virtual", "real", None} or list of str
         Which markers get a text label. ``"auto"`` labels all of them when
-        there are at most 40, else only the virtual ones.
+        there are at most 40, else only the virtual ones. A list names the markers
+        a lesson talks about: only those are labelled, and every other marker's label
+        shows while the mouse is over it, or all of them with :meth:`show_all_labels`.
     marker_size : float, optional
         Diameter of the real markers in data units; default 2.5 % of the size.
     follow : bool
         Keep the performer in view: the camera and its orbit centre move with
         the performer (across the floor, not up and down) as the frame
         changes. The student's own orbiting and zooming are kept.
+    focus : str, optional
+        A marker (virtual or captured) the lesson is about: the camera aims at it
+        from closer up, and follows it.
+    planes : list of tuple of 3 str, optional
+        Triangles to draw between three markers each, translucent (e.g. the leg plane
+        ``("RHIP", "RKNE", "RANK")`` of section 13.5.2, Figure 13.4).
 
     Attributes
     ----------
@@ -187,7 +197,8 @@ class Scene:
     """
 
     def __init__(self, data: MotionData, names=None, frame=0, width=640, height=480,
-                 tripod_size=None, labels="auto", marker_size=None, follow=True):
+                 tripod_size=None, labels="auto", marker_size=None, follow=True, focus=None,
+                 planes=None):
         import pythreejs as p3
 
         self._p3 = p3
@@ -196,7 +207,14 @@ class Scene:
         self.bone_pairs = list(data.bones)
         self.centre, self.travel, self.floor = data.extent()
         self.size = data.body_size()
-        self.tripod_size = float(tripod_size) if tripod_size else 0.2 * self.size
+        self.focus = focus if focus in (*self.names, *self.real_names) else None
+        if focus is not None and self.focus is None:
+            raise KeyError(f"focus {focus!r} is not a marker of the scene; it has "
+                           f"{', '.join([*self.names, *self.real_names][:12])} ...")
+        # the camera's distance from the point it looks at: the whole subject, or one joint
+        self.distance = (1.3 if self.focus else 2.6) * self.size
+        self.tripod_size = (float(tripod_size) if tripod_size
+                            else max(0.1 * self.distance, 0.05 * self.size))
         self.marker_size = float(marker_size) if marker_size else 0.05 * self.size
         self.counters = {"frame_updates": 0, "data_updates": 0}
         self.timings = {"prepare": 0.0, "send": 0.0}
@@ -250,8 +268,15 @@ class Scene:
         # --- labels -----------------------------------------------------------
         if labels == "auto":
             labels = "all" if n + m <= 40 else "virtual"
-        wanted = {"all": self.real_names + self.names, "virtual": self.names,
-                  "real": self.real_names}.get(labels, [])
+        if isinstance(labels, (list, tuple, set)):
+            self.named_labels = [k for k in labels if k in (*self.names, *self.real_names)]
+            wanted = self.real_names + self.names
+        else:
+            wanted = {"all": self.real_names + self.names, "virtual": self.names,
+                      "real": self.real_names}.get(labels, [])
+            self.named_labels = list(wanted)
+        self.all_labels = False
+        self.hovered = None
         self.label_sprites = {}
         self._label_at = {}
         for name in wanted:
@@ -265,6 +290,20 @@ class Scene:
                 scale=(h * max(len(name), 2) * 0.6, h, 1.0),
             )
             self.label_sprites[name] = sprite
+        # --- translucent triangles (planes) between three markers -------------
+        self.plane_corners = [tuple(p) for p in (planes or ())]
+        for corners in self.plane_corners:
+            unknown = [c for c in corners if c not in (*self.names, *self.real_names)]
+            if len(corners) != 3 or unknown:
+                raise KeyError(f"a plane needs three markers of the scene, not {corners!r}")
+        self._plane_pos = p3.BufferAttribute(
+            array=np.zeros((max(len(self.plane_corners), 1) * 3, 3), np.float32), normalized=False)
+        self.planes = p3.Mesh(
+            geometry=p3.BufferGeometry(attributes={"position": self._plane_pos}),
+            material=p3.MeshBasicMaterial(color="#f0a030", transparent=True, opacity=0.35,
+                                          side="DoubleSide", depthWrite=False),
+            frustumCulled=False, visible=bool(self.plane_corners),
+        )
         # --- floor and camera ----------------------------------------------
         span = max(self.travel, self.size)
         grid_size = float(10 ** np.ceil(np.log10(1.5 * span)))
@@ -280,11 +319,12 @@ class Scene:
                                             self.floor, float(self.centre[2] + 0.6 * self.size)))
         # the camera frames the performer (not the whole walk) at the first frame: the
         # middle of the body, from the front-right (the performer faces -Z)
-        self._centres = self._performer_centres(data)
+        self._centres = (self._focus_centres(data) if self.focus
+                         else self._performer_centres(data))
         start = int(np.clip(frame, 0, max(len(self._centres) - 1, 0)))
         c = self._centres[start] if len(self._centres) else np.asarray(self.centre, float)
         self._followed = np.array(c, dtype=float)
-        d = 2.6 * self.size
+        d = self.distance
         view = np.array([0.55, 0.25, -0.8])
         cam_pos = tuple(float(v) for v in c + d * view / np.linalg.norm(view))
         # every material is unlit (basic), so the scene needs no lights
@@ -295,12 +335,20 @@ class Scene:
                                          target=tuple(float(v) for v in c))
         self.camera.lookAt(tuple(float(v) for v in c))
         self.scene = p3.Scene(
-            children=[self.grid, self.axes, self.bones, self.tripods, self.markers,
+            children=[self.grid, self.axes, self.planes, self.bones, self.tripods, self.markers,
                       self.highlight_mesh, *self.label_sprites.values(), self.camera],
             background=_BACKGROUND,
         )
+        controls = [self.controls]
+        self.picker = None
+        if len(self.named_labels) < len(self.label_sprites) and n:
+            # the other markers' names show while the mouse is over them
+            self.picker = p3.Picker(controlling=self.markers, event="mousemove",
+                                    pointThreshold=float(self.marker_size))
+            self.picker.observe(self._hover, names="index")
+            controls.append(self.picker)
         self.renderer = p3.Renderer(scene=self.scene, camera=self.camera,
-                                    controls=[self.controls], width=width, height=height,
+                                    controls=controls, width=width, height=height,
                                     antialias=True)
         self.update(data, frame=frame)
 
@@ -331,6 +379,8 @@ class Scene:
         self._real_src = [data.real.get(k) for k in self.real_names]
         self._label_src = {name: data.positions.get(name, data.real.get(name))
                            for name in self.label_sprites}
+        self._plane_src = [[data.positions.get(c, data.real.get(c)) for c in corners]
+                           for corners in self.plane_corners]
         self.highlighted = highlight if highlight in data.positions else None
         self.timings["prepare"] = time.perf_counter() - t0
         self.counters["data_updates"] += 1
@@ -352,6 +402,56 @@ class Scene:
         c = _fill_gaps(c)
         c[:, 1] = self.floor + 0.5 * self.size
         return c
+
+    def _focus_centres(self, data):
+        """Position of the focus marker in every frame, shape (F, 3) (gaps filled)."""
+        p = data.positions.get(self.focus, data.real.get(self.focus))
+        return _fill_gaps(np.asarray(p, dtype=float))
+
+    def label_visible(self, name) -> bool:
+        """Whether ``name``'s label is shown now: a named one, or all, or under the mouse."""
+        return name in self.named_labels or self.all_labels or name == self.hovered
+
+    def show_all_labels(self, show=True):
+        """Show every marker's label (True) or only those the lesson names (False)."""
+        self.all_labels = bool(show)
+        self._place_labels(self.frame)
+
+    def _hover(self, change):
+        i = change["new"]
+        name = self.real_names[i] if i is not None and 0 <= i < len(self.real_names) else None
+        if name != self.hovered:
+            self.hovered = name
+            self._place_labels(self.frame)
+
+    def _place_labels(self, i):
+        above = np.array([0.0, 0.05 * self.size, 0.0])
+        below = np.array([0.0, -0.04 * self.size, 0.0])
+        for name, sprite in self.label_sprites.items():
+            src = self._label_src[name]
+            p = src[i] if src is not None else None
+            ok = p is not None and bool(np.all(np.isfinite(p))) and self.label_visible(name)
+            if ok:
+                lift = above if name in self.names else below
+                at = tuple(float(v) for v in p + lift)
+                if at != self._label_at.get(name):  # unchanged labels send nothing
+                    sprite.position = at
+                    self._label_at[name] = at
+            if sprite.visible != ok:
+                sprite.visible = ok
+
+    def plane_buffer(self, frame):
+        """Vertices of the planes' triangles at ``frame``, shape (P*3, 3), float32 (a triangle
+        with a missing corner collapses to a point)."""
+        i = int(frame)
+        out = np.zeros((max(len(self.plane_corners), 1) * 3, 3), np.float32)
+        for k, srcs in enumerate(self._plane_src):
+            tri = np.array([s[i] if s is not None else np.full(3, np.nan) for s in srcs])
+            if np.all(np.isfinite(tri)):
+                out[3 * k:3 * k + 3] = tri
+            else:
+                out[3 * k:3 * k + 3] = self._park
+        return out
 
     def _follow(self, i):
         """Move the camera and its orbit centre along with the performer."""
@@ -403,20 +503,9 @@ class Scene:
             self._tripod_pos.array = buf["tripods"]
             self._bone_pos.array = buf["bones"]
             self._marker_pos.array = buf["markers"]
-            above = np.array([0.0, 0.05 * self.size, 0.0])
-            below = np.array([0.0, -0.04 * self.size, 0.0])
-            for name, sprite in self.label_sprites.items():
-                src = self._label_src[name]
-                p = src[i] if src is not None else None
-                ok = p is not None and bool(np.all(np.isfinite(p)))
-                if ok:
-                    lift = above if name in self.names else below
-                    at = tuple(float(v) for v in p + lift)
-                    if at != self._label_at.get(name):  # unchanged labels send nothing
-                        sprite.position = at
-                        self._label_at[name] = at
-                if sprite.visible != ok:
-                    sprite.visible = ok
+            self._place_labels(i)
+            if self.plane_corners:
+                self._plane_pos.array = self.plane_buffer(i)
             h = self.highlighted
             if h is not None:
                 p = buf["positions"][self.names.index(h)]
@@ -443,7 +532,8 @@ class Scene:
         """
         return {"tripods": np.asarray(self._tripod_pos.array),
                 "bones": np.asarray(self._bone_pos.array),
-                "markers": np.asarray(self._marker_pos.array)}
+                "markers": np.asarray(self._marker_pos.array),
+                "planes": np.asarray(self._plane_pos.array)}
 
     def _repr_mimebundle_(self, **kwargs):
         return self.renderer._repr_mimebundle_(**kwargs)
