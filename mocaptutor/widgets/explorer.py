@@ -123,6 +123,9 @@ class Explorer:
         "total"}`` (the last 1000).
     """
 
+    #: What draws the 3D view (the script lab uses one whose markers may change).
+    scene_class = Scene
+
     def __init__(self, script, trial, truth=None, params=None, joints=None, frame=0,
                  width=640, height=460, labels="auto", continuous_update=False, plots=True,
                  run_kwargs=None, up="auto", sliders=None, focus=None, distances=None,
@@ -161,8 +164,9 @@ class Explorer:
         self.focus = focus
         if labels == "auto" and focus is not None:
             labels = [focus, *self._parent_of(focus)]
-        self.scene = Scene(self.data, names=self.names, frame=self.frame, width=width,
-                           height=height, labels=labels, focus=focus, planes=planes)
+        extra = {k: v for k, v in (("focus", focus), ("planes", planes)) if v is not None}
+        self.scene = self.scene_class(self.data, names=self.names, frame=self.frame, width=width,
+                                      height=height, labels=labels, **extra)
         self.scrubber = FrameScrubber(self.n_frames, self.data.rate, frame=self.frame,
                                       on_change=self._frame_changed)
         self.stepper = CommandStepper(self.commands, getattr(self.script, "text", ""),
