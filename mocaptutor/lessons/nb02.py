@@ -105,3 +105,28 @@ def check_untilted_angle(value, student=None):
     if abs(v + x) < 1.0:
         return wrong("right size, wrong sign: the right-hand rule about +x says which way is positive.")
     return wrong(f"not {v:g}: compare the root's z axis with the lab's +Z when root_tilt is 0.")
+
+
+# --- the lab exercise: write the root's three lines -----------------------------------------
+def lab_start() -> str:
+    """What the lab starts with: the units and the pass, no root yet."""
+    from .labwork import start_text
+
+    return start_text(ROOT_SCRIPT, "position root")
+
+
+def lab_solution(student=None) -> str:
+    """The root's three lines for ``student``'s performer (the teacher's solution)."""
+    return lab_start() + ("position root RHIP LHIP .5\norient root RHIP x+ LBAK z+\n"
+            f"rotate root x+ {best_tilt(student):.2f}\n")
+
+
+@expects(lab_solution)
+def check_lab(lab, student=None):
+    """Lab exercise: a ScriptLab on ``student``'s calibration pose whose ``root`` has the true
+    root's position and frame (within 1 degree)."""
+    from .labwork import check_frame
+
+    return check_frame(lab, "root", "root", calibration(student), 1.0,
+                       "write the three commands that make the root: where it goes, how it is "
+                       "aimed, and the turn that brings z to point straight back.")

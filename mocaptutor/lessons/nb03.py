@@ -64,3 +64,30 @@ def check_move_frame(answer):
         return wrong("RHIP is a real marker: it has no orientation of its own that could be used "
                      "(and it is marker3 of the `position`, not marker2).")
     return wrong(f"not {name!r}: `position` copies the orientation of its second argument.")
+
+
+# --- the lab exercise: write the hip's two lines ---------------------------------------------
+def lab_start() -> str:
+    """What the lab starts with: the root (the hip is the student's)."""
+    from .labwork import start_text
+
+    return start_text(HIP_SCRIPT, "position rhips")
+
+
+def lab_solution(student=None) -> str:
+    """The right hip's two lines for ``student``'s performer (the teacher's solution)."""
+    return lab_start() + f"position rhips root RHIP 0\nmove rhips {best_hip_width(student):.2f} 0 0\n"
+
+
+@expects(lab_solution)
+def check_lab(lab, student=None):
+    """Lab exercise: a ScriptLab on ``student``'s calibration pose whose ``rhips`` is on the true
+    right hip joint."""
+    from . import offset_error
+    from .labwork import check_joint
+
+    best = best_hip_width(student)
+    return check_joint(lab, "rhips", "hip", calibration(student),
+                       offset_error(HIP_SCRIPT, "hip_width", "rhips", best, student), best,
+                       "put rhips at the root with the root's frame, then move it along that "
+                       "frame's x by your performer's hip width.")

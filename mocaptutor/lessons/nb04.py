@@ -94,3 +94,31 @@ def check_lateral_axis(answer):
     if np.nanmax(np.sum(knee_axes * right, axis=1)) < -0.9:
         return wrong("that axis is normal to the leg plane but points to the performer's left.")
     return wrong("that axis lies (nearly) in the leg plane; the normal is the one not named in the orient.")
+
+
+# --- the lab exercise: write the knee's three lines --------------------------------------------
+def lab_start() -> str:
+    """What the lab starts with: the root and the right hip (the knee is the student's)."""
+    from .labwork import start_text
+
+    return start_text(KNEE_SCRIPT, "position rknee")
+
+
+def lab_solution(student=None) -> str:
+    """The pass-1 knee's three lines for ``student``'s performer (the teacher's solution)."""
+    return lab_start() + ("position rknee RKNE RANK 0\norient rknee RANK Y- RHIP Z+\n"
+            f"move rknee {best_knee_shift(student):.2f} 0 0\n")
+
+
+@expects(lab_solution)
+def check_lab(lab, student=None):
+    """Lab exercise: a ScriptLab on ``student``'s calibration pose whose ``rknee`` is on the true
+    knee joint (as close as the planar-leg assumption allows)."""
+    from . import offset_error
+    from .labwork import check_joint
+
+    best = best_knee_shift(student)
+    return check_joint(lab, "rknee", "knee", calibration(student),
+                       offset_error(KNEE_SCRIPT, "knee_shift", "rknee", best, student), best,
+                       "start at the knee marker, give rknee a frame whose x is normal to the "
+                       "leg plane, and step along x to the joint.")

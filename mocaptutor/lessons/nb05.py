@@ -101,3 +101,31 @@ def check_ankle_axis(token):
                        "frames are the same, both normal to one leg plane.")
     return wrong(f"with {token.strip()!r} rankle's frame differs from rknee's: "
                  "which of its axes should point up the shin?")
+
+
+# --- the lab exercise: write the ankle's three lines --------------------------------------------
+def lab_start() -> str:
+    """What the lab starts with: root, right hip and knee (the ankle is the student's)."""
+    from .labwork import start_text
+
+    return start_text(ANKLE_SCRIPT, "position rankle")
+
+
+def lab_solution(student=None) -> str:
+    """The pass-1 ankle's three lines for ``student``'s performer (the teacher's solution)."""
+    return lab_start() + ("position rankle RANK RKNE 0\norient rankle RKNE Y+ RHIP Z+\n"
+            f"move rankle {best_ankle_shift(student):.2f} 0 0\n")
+
+
+@expects(lab_solution)
+def check_lab(lab, student=None):
+    """Lab exercise: a ScriptLab on ``student``'s calibration pose whose ``rankle`` is on the true
+    ankle joint (as close as the planar-leg assumption allows)."""
+    from . import offset_error
+    from .labwork import check_joint
+
+    best = best_ankle_shift(student)
+    return check_joint(lab, "rankle", "ankle", calibration(student),
+                       offset_error(ANKLE_SCRIPT, "ankle_shift", "rankle", best, student), best,
+                       "start at the ankle marker, give rankle a frame whose x is normal to the "
+                       "leg plane, and step along x to the joint.")

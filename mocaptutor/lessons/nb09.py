@@ -39,13 +39,26 @@ def walk():
     return synth.perform("walk", seconds=2.2, rate=60.0, noise_mm=1.0, tissue_mm=8.0, seed=4)
 
 
+def measured(student=None) -> dict:
+    """``student``'s body dimensions under the script's parameter names (bone lengths, widths),
+    as if measured: every parameter of full_body.mcs the truth knows, except :data:`START`'s."""
+    cal = calibration(student)
+    return {k: float(cal.truth.params[k]) for k in full_body().params
+            if k in cal.truth.params and k not in START}
+
+
+def values(params, student=None) -> dict:
+    """:func:`measured` with ``params`` on top: what the script runs with."""
+    return {**measured(student), **dict(params)}
+
+
 def pose_error(params, joints=None, student=None) -> dict:
     """RMS difference (degrees) between the processed and the known calibration angles, per joint."""
     import mocaptutor as mt
     from ..angles import angle_difference
 
     cal = calibration(student)
-    r = mt.run(full_body(), cal.trial, params=dict(params))
+    r = mt.run(full_body(), cal.trial, params=values(params, student))
     out = {}
     for j in joints or JOINTS:
         d = angle_difference(r.angles(j), cal.truth.angles(j))
@@ -66,8 +79,8 @@ def best_params(student=None) -> dict:
         from mocaptutor import calibrate
 
         cal = calibration(key)
-        fit = calibrate.fit_pose(full_body(), cal.trial, cal.truth, free=list(START), start=START,
-                                 joints=JOINTS)
+        fit = calibrate.fit_pose(full_body(), cal.trial, cal.truth, free=list(START),
+                                 start=START, params=values(START, key), joints=JOINTS)
         _BEST[key] = {k: float(fit.params[k]) for k in START}
     return dict(_BEST[key])
 
@@ -106,7 +119,7 @@ def strongest(joint="rhips", student=None) -> str:
 
     cal = calibration(student)
     tab = calibrate.sensitivity_table(full_body(), cal.trial, params=list(START),
-                                      values=START, joints=[joint])
+                                      values=values(START, student), joints=[joint])
     return max(tab, key=lambda p: tab[p][joint])
 
 
