@@ -8,6 +8,10 @@ import pytest
 
 from mocaptutor.lessons import Feedback, nb00, nb01, nb02, nb03, nb04, nb05
 
+# the exercises of 02-05 are asked about the student's own performer: its values, not the book's
+TILT, HIP = nb02.best_tilt(), nb03.best_hip_width()
+KNEE, ANKLE = nb04.best_knee_shift(), nb05.best_ankle_shift()
+
 NOTEBOOKS = Path(__file__).resolve().parents[1] / "notebooks"
 
 #: checker -> (right answers, wrong answers)
@@ -20,13 +24,15 @@ CASES = {
                        ["position third A B .5", "position third A B 3", "position 3rd A B (1/3)",
                         "position third A Q (1/3)", "orient third", 0.33, ["position"]]),
     nb01.check_orientation_source: (["C", " C "], ["m", "A", "B", "q", "c", 1]),
-    nb02.check_tilt: ([45, 45.2, "45"], [0, 30, 40, 50, 90, -45, "tilt", float("nan")]),
-    nb02.check_untilted_angle: ([-45, -44.0, -46], [45, 0, -90, "x"]),
-    nb03.check_hip_width: ([6, 6.0, "6"], [0, 3, 5, 7, 12, -6, "wide"]),
+    nb02.check_tilt: ([TILT, TILT + 0.2, f"{TILT:.2f}"],
+                      [45, 0, TILT - 5, TILT + 5, 90, -TILT, "tilt", float("nan")]),
+    nb02.check_untilted_angle: ([-TILT, -TILT + 0.8, -TILT - 0.8], [TILT, 0, -90, -45, "x"]),
+    nb03.check_hip_width: ([HIP, HIP + 0.04, f"{HIP:.2f}"], [0, 3, HIP - 1, HIP + 1, 12, -HIP, "wide"]),
     nb03.check_move_frame: (["root"], ["RHIP", "rhips", "LHIP", "lab", 3]),
-    nb04.check_knee_shift: ([-2, -2.0], [2, 0, -1, -3, -4, "in"]),
+    nb04.check_knee_shift: ([KNEE, round(KNEE, 2)], [-2, -KNEE, 0, KNEE + 1, KNEE - 1, "in"]),
     nb04.check_lateral_axis: (["x+", "X+", (1, 0, 0)], ["x-", "y+", "y-", "z+", "z-", "right"]),
-    nb05.check_ankle_shift: ([-2], [2, 0, -1, -3]),
+    nb05.check_ankle_shift: ([ANKLE], [-2, -ANKLE, 0, ANKLE - 1]),
+    nb05.check_left_ankle_shift: ([-ANKLE, round(-ANKLE, 2)], [2, ANKLE, 0, -ANKLE + 1]),
     nb05.check_ankle_axis: (["Y+", "y+"], ["Y-", "y-", "x+", "X-", "z+", "Z-", "up", 1]),
 }
 IDS = [f"{c.__module__.rsplit('.', 1)[-1]}.{c.__name__}" for c in CASES]
