@@ -118,8 +118,11 @@ def test_notebook_is_shipped_clean_with_open_exercises(name):
                for c in nb["cells"] if c["cell_type"] == "code")
     answers = [s for s in sources if s.startswith("answer = ")]
     assert answers and all(s.startswith("answer = None") for s in answers)
-    checks = [s for s in sources if ".check_" in s]
+    checks = [s for s in sources if ".check_" in s and ".check_lab(" not in s]
     assert len(checks) == len(answers)
+    # a lab exercise checks the lab the notebook builds just above it
+    labs = [k for k, s in enumerate(sources) if ".check_lab(lab" in s]
+    assert all("ScriptLab(" in sources[k - 1] for k in labs)
 
 
 @pytest.mark.parametrize("name", NOTEBOOK_SCRIPTS)

@@ -8,6 +8,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..runner import run
+from ..script import parse_script
+
 from .nb02 import calibration, run_on_calibration
 from . import best_offset, check_offset, correct, hint, joint_error, wrong, OFFSET_TOL
 from .answers import expects
@@ -91,3 +94,42 @@ def check_lab(lab, student=None):
                        offset_error(HIP_SCRIPT, "hip_width", "rhips", best, student), best,
                        "put rhips at the root with the root's frame, then move it along that "
                        "frame's x by your performer's hip width.")
+
+# --- exercise 2: the same point, another frame ------------------------------------------------
+#: The walk the notebook shows (the book's performer).
+WALK = dict(seconds=2.0, rate=60.0, seed=1)
+#: The hip's first line with its markers swapped: the same point, but RHIP's orientation.
+SWAPPED = ("position rhips root RHIP 0", "position rhips RHIP root 1")
+
+
+def swapped_error() -> float:
+    """Mean distance (in) over the notebook's walk of rhips from the true hip joint when the
+    script says ``position rhips RHIP root 1`` (the same point, RHIP's orientation)."""
+    from ..synth import perform
+
+    walk = perform("walk", **WALK)
+    text = HIP_SCRIPT.replace(*SWAPPED)
+    r = run(parse_script(text, source="<lesson>"), walk.trial)
+    return float(np.nanmean(hip_error(r, walk.truth)))
+
+
+@expects(swapped_error, tol=0.01)
+def check_swapped(value):
+    """Exercise 2: the mean distance from the true hip over the walk with the swapped line."""
+    if value is None:
+        return hint("replace the line in the script text (text.replace(...)), run it on the walk, "
+                    "and average nb03.hip_error over the frames.")
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        return wrong(f"{value!r} is not a length in inches.")
+    if not np.isfinite(v):
+        return wrong("give a finite length.")
+    want = swapped_error()
+    if abs(v - want) <= 0.01:
+        return correct("the point is the same, but RHIP is a real marker with no frame of its own "
+                       "(the lab's axes), so the move goes along the lab's x while the pelvis turns.")
+    if abs(v) < 0.01:
+        return wrong("0 is the error of the chapter's line; the question is about the swapped one.")
+    return wrong(f"{v:g} in is {'too much' if v > want else 'too little'}: average over every frame "
+                 "of the walk.")
