@@ -86,3 +86,29 @@ def check_better_knee(answer):
                        "RMS.")
     return wrong("not that one. Compute the RMS difference from Nexus for each knee, "
                  "sqrt(mean((ours - nexus)**2)), and compare the two numbers.")
+
+
+#: Plug-in Gait's joint centres as Nexus stores them: the origins and proximal ends of its
+#: segments (femur origin = knee centre, femur proximal end = hip centre, tibia origin = ankle).
+PIG_CENTRES = {"rhips": "RFEP", "rknee": "RFEO", "rankle": "RTIO",
+               "lhips": "LFEP", "lknee": "LFEO", "lankle": "LTIO"}
+#: The chapter script's named outputs and the Nexus outputs they stand beside.
+PIG_OUTPUTS = {"RKneeFlexion": "RKneeAnglesV", "LKneeFlexion": "LKneeAnglesV",
+               "RHipFlexion": "RHipAnglesV", "LHipFlexion": "LHipAnglesV"}
+
+
+class PigReference:
+    """Plug-in Gait's results in a trial, under the chapter script's names, for the explorer's
+    ``truth=`` (``reference="Plug-in Gait's"``): ``position("rknee")`` is Nexus's knee centre
+    (RFEO), ``angles("RKneeFlexion")`` Nexus's knee angles (flexion, abduction, rotation)."""
+
+    def __init__(self, trial):
+        self.trial = trial
+
+    def position(self, joint):
+        """Nexus's centre of ``joint`` (a key of :data:`PIG_CENTRES`), shape (F, 3), mm."""
+        return np.asarray(self.trial.markers[PIG_CENTRES[joint]], dtype=float)
+
+    def angles(self, name):
+        """Nexus's angles for the chapter script's output ``name``, shape (F, 3), degrees."""
+        return np.asarray(self.trial.outputs[PIG_OUTPUTS[name]], dtype=float)

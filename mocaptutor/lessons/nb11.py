@@ -113,3 +113,10 @@ def check_ankle_drop(answer):
     if abs(v + want) <= 0.1:
         return wrong("right size, wrong sign: the question asks how much *lower* it is.")
     return wrong("not quite: take the truth's lowest ankle height minus the processed one.")
+
+
+def walk_with_gaps(gaps: dict):
+    """The same walk with marker gaps ``{name: [(start, stop), ...]}`` (frames, 0-based)."""
+    from mocaptutor import synth
+
+    return synth.perform("walk", gaps=gaps, **_WALK)

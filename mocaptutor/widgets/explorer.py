@@ -94,6 +94,10 @@ class Explorer:
         has it.
     planes : list of tuple of 3 str, optional
         Translucent triangles between three markers (see :class:`Scene`).
+    reference : str
+        What ``truth`` is, in the distance readout: "rknee is 0.4 in from *the true*
+        joint" (default), or e.g. ``"Plug-in Gait's"`` for another model's joint
+        centres given as ``truth``.
 
     Attributes
     ----------
@@ -129,7 +133,7 @@ class Explorer:
     def __init__(self, script, trial, truth=None, params=None, joints=None, frame=0,
                  width=640, height=460, labels="auto", continuous_update=False, plots=True,
                  run_kwargs=None, up="auto", sliders=None, focus=None, distances=None,
-                 planes=None):
+                 planes=None, reference="the true"):
         import ipywidgets as widgets
 
         import mocaptutor as mt
@@ -162,6 +166,7 @@ class Explorer:
         self.frame = int(np.clip(frame, 0, max(self.n_frames - 1, 0)))
 
         self.focus = focus
+        self.reference = str(reference)
         if labels == "auto" and focus is not None:
             labels = [focus, *self._parent_of(focus)]
         extra = {k: v for k, v in (("focus", focus), ("planes", planes)) if v is not None}
@@ -436,7 +441,7 @@ class Explorer:
             mean = float(np.nanmean(d)) if np.any(np.isfinite(d)) else float("nan")
             rows.append(
                 f'<div>{html.escape(j)} is <b><span class="mt-distance" data-joint="{html.escape(j)}">'
-                f'{degrees(now, 3)}</span> {units}</b> from the true joint here '
+                f'{degrees(now, 3)}</span> {units}</b> from {html.escape(self.reference)} joint here '
                 f'(mean over the trial <span class="mt-distance-mean" data-joint="{html.escape(j)}">'
                 f'{degrees(mean, 3)}</span> {units})</div>')
         self.distance_readout.value = ('<div class="mt-distance-readout" style="font-family:monospace">'
