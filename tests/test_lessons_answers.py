@@ -5,8 +5,9 @@ Every notebook is run from a fresh kernel; then, for each cell that calls a chec
 itself (:func:`mocaptutor.lessons.answers.revealing_numbers`) and searched for in the
 source and the text outputs of every cell above it. A number there "gives the answer away"
 when the checker would accept it (it lies within the checker's tolerance). A string answer
-(an axis token, a marker name) gives itself away when it appears quoted, as a student would
-type it. Figures are pictures: the numbers in their titles cannot be read here, so the
+gives itself away when it appears quoted, as a student would type it, unless it is one of a
+few options the question must list (``@expects(..., choice=True)``: an axis token, a marker,
+"L" or "R"). Figures are pictures: the numbers in their titles cannot be read here, so the
 lessons keep answers out of titles (see notebooks/README.md).
 """
 from __future__ import annotations
@@ -71,7 +72,7 @@ def _giveaways(checker, student, text) -> list:
     for value, tol in answers.revealing_numbers(checker, student):
         found += [x for x in numbers_in(text) if abs(x - value) <= tol]
     want = answers.expected(checker, student)
-    if isinstance(want, str):
+    if isinstance(want, str) and not getattr(checker, "choice", False):
         for q in ("'", '"'):
             if f"{q}{want}{q}".lower() in text.lower():
                 found.append(f"{q}{want}{q}")

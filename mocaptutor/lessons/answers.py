@@ -17,7 +17,7 @@ import sys
 __all__ = ["expects", "expected", "answers", "checkers"]
 
 
-def expects(answer, tol=None, reveals=None):
+def expects(answer, tol=None, reveals=None, choice=False):
     """Mark a checker with how to compute its expected answer.
 
     Parameters
@@ -32,6 +32,9 @@ def expects(answer, tol=None, reveals=None):
         Returns further numbers whose display would give the answer away (e.g. the
         two RMS values behind a "which knee is closer" question), each with ``tol``
         as its tolerance: ``[(value, tol), ...]``.
+    choice : bool
+        The answer is one of a few options the notebook must show (an axis token, a
+        marker, a parameter, "L" or "R"); seeing it written is not seeing the answer.
 
     Returns
     -------
@@ -43,6 +46,7 @@ def expects(answer, tol=None, reveals=None):
         checker.expected = answer
         checker.tol = tol
         checker.reveals = reveals
+        checker.choice = bool(choice)
         return checker
 
     return mark

@@ -75,7 +75,7 @@ def _token(v) -> str:
     return "xyz"[i] + ("+" if v[i] > 0 else "-")
 
 
-@expects(lambda: "z-")
+@expects(lambda: "z-", choice=True)
 def check_forward(answer):
     """Exercise 1: the signed lab axis the performer faces in the chapter's conventions."""
     if answer is None:
@@ -89,7 +89,7 @@ def check_forward(answer):
                  "the chapter's +Z points backwards.")
 
 
-@expects(lambda: "y-")
+@expects(lambda: "y-", choice=True)
 def check_turn(answer):
     """Exercise 2: after ``rotate m x+ 90`` (m starting aligned with the lab), where does m's z axis point?"""
     if answer is None:

@@ -53,7 +53,7 @@ def check_third(command):
                  "A is at the origin and B 4 in along +X.")
 
 
-@expects(lambda: "C")
+@expects(lambda: "C", choice=True)
 def check_orientation_source(answer):
     """Exercise 2: after ``position q C m 0.5``, whose orientation does q have? (a marker name)"""
     if answer is None:

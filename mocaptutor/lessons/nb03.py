@@ -53,7 +53,7 @@ def check_hip_width(value, student=None):
                         "and watch hip_error.", student)
 
 
-@expects(lambda: "root")
+@expects(lambda: "root", choice=True)
 def check_move_frame(answer):
     """Exercise 2: along the x axis of which marker's frame does ``move rhips hip_width 0 0`` go?"""
     if answer is None:

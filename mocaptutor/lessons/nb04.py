@@ -77,7 +77,7 @@ def check_knee_shift(value, student=None):
                         "the knee marker is on the outside of the knee; mind the sign.", student)
 
 
-@expects(lambda: "x+")
+@expects(lambda: "x+", choice=True)
 def check_lateral_axis(answer):
     """Exercise 2: which signed axis of ``rknee`` points out of the leg plane to the performer's right?"""
     if answer is None:

@@ -83,7 +83,7 @@ def check_left_ankle_shift(value, student=None):
                         "outwards?) before you choose the sign.", student)
 
 
-@expects(lambda: "y+")
+@expects(lambda: "y+", choice=True)
 def check_ankle_axis(token):
     """Exercise 2: the token in ``orient rankle RKNE ?? RHIP Z+`` that gives rankle rknee's frame."""
     if token is None:

@@ -103,7 +103,7 @@ def first_singular_frame(tol=0.01) -> int:
 
 
 #: The tolerance of exercise 2 (the script's is 0.01).
-WIDER_TOL = 0.05
+WIDER_TOL = 0.08
 
 
 def singular_count(tol=WIDER_TOL) -> int:

@@ -123,7 +123,7 @@ def strongest(joint="rhips", student=None) -> str:
     return max(tab, key=lambda p: tab[p][joint])
 
 
-@expects(lambda student=None: strongest("rhips", student))
+@expects(lambda student=None: strongest("rhips", student), choice=True)
 def check_strongest(answer, student=None):
     """Exercise 2: which started-off parameter moves the right hip's angles most per unit."""
     if answer is None:

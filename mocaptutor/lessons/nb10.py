@@ -72,7 +72,7 @@ def better_knee() -> str:
     return min(rms, key=rms.get)
 
 
-@expects(better_knee, reveals=lambda: [(knee_rms(s), 0.05) for s in "LR"])
+@expects(better_knee, choice=True, reveals=lambda: [(knee_rms(s), 0.05) for s in "LR"])
 def check_better_knee(answer):
     """Exercise 2: which knee ('L' or 'R') the chapter's method follows more closely (smaller RMS)."""
     if answer is None:
