@@ -109,11 +109,18 @@ def checkers(notebook) -> dict:
     """
     name = str(notebook).removeprefix("nb")
     mod = importlib.import_module(f"mocaptutor.lessons.nb{int(name):02d}")
-    found = [(getattr(f, "__code__", None) and f.__code__.co_firstlineno, n, f)
-             for n, f in vars(mod).items()
+    found = [(_exercise_number(f), n, f) for n, f in vars(mod).items()
              if n.startswith("check_") and callable(f) and hasattr(f, "expected")
              and getattr(f, "__module__", None) == mod.__name__]
-    return {n: f for _, n, f in sorted(found, key=lambda t: t[0] or 0)}
+    return {n: f for _, n, f in sorted(found, key=lambda t: t[0])}
+
+
+def _exercise_number(checker) -> int:
+    """The number in the checker's docstring ("Exercise 2: ..."); a lab exercise comes last."""
+    import re
+
+    m = re.match(r"\s*Exercise (\d+)", checker.__doc__ or "")
+    return int(m.group(1)) if m else 99
 
 
 def answers(notebook, student=None) -> dict:

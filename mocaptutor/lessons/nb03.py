@@ -53,9 +53,8 @@ def check_hip_width(value, student=None):
                         "and watch hip_error.", student)
 
 
-@expects(lambda: "root", choice=True)
 def check_move_frame(answer):
-    """Exercise 2: along the x axis of which marker's frame does ``move rhips hip_width 0 0`` go?"""
+    """Former exercise 2 (notebook 03 shows its answer before it could be asked): along the x axis of which marker's frame does ``move rhips hip_width 0 0`` go?"""
     if answer is None:
         return hint("answer with a marker name; which orientation did `position rhips root RHIP 0` give rhips?")
     name = str(answer).strip()

@@ -83,9 +83,8 @@ def check_left_ankle_shift(value, student=None):
                         "outwards?) before you choose the sign.", student)
 
 
-@expects(lambda: "y+", choice=True)
 def check_ankle_axis(token):
-    """Exercise 2: the token in ``orient rankle RKNE ?? RHIP Z+`` that gives rankle rknee's frame."""
+    """Former exercise 2 (the script above it shows the token): the token in ``orient rankle RKNE ?? RHIP Z+`` that gives rankle rknee's frame."""
     if token is None:
         return hint("answer with an axis token as a string; from the ankle, where is RKNE?")
     if not isinstance(token, str):
