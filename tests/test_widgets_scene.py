@@ -154,3 +154,20 @@ def test_a_plane_is_a_translucent_triangle_that_follows_the_frame():
     with pytest.raises(KeyError):
         Scene(d, planes=[("A", "B", "Q")])
     assert not Scene(d).planes.visible
+
+
+def test_the_right_view_looks_from_the_performers_own_right():
+    d = _data()
+    d.orientations["root"] = np.broadcast_to(np.eye(3), (5, 3, 3)).copy()
+    v = Scene._view_direction(d, "right", 0)
+    assert v[0] > 0.8 and v[1] > 0 and abs(np.linalg.norm(v) - 1) < 1e-12
+    # a performer facing +X (its right is +Z in the chapter's axes): the camera goes to +Z
+    turn = np.array([[0.0, 0, -1], [0, 1, 0], [1, 0, 0]])   # columns: x -> +Z, z -> -X
+    d.orientations["root"] = np.broadcast_to(turn, (5, 3, 3)).copy()
+    v = Scene._view_direction(d, "right", 0)
+    assert v[2] > 0.8 and v[0] > 0.2
+    with pytest.raises(ValueError):
+        Scene._view_direction(d, "left", 0)
+    sc = Scene(d, focus="knee", view="right")
+    off = np.subtract(sc.camera.position, sc.controls.target)
+    assert off[2] > 0.8 * np.linalg.norm(off)

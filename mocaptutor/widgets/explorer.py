@@ -94,6 +94,8 @@ class Explorer:
         has it.
     planes : list of tuple of 3 str, optional
         Translucent triangles between three markers (see :class:`Scene`).
+    view : {"front-right", "right"} or array_like, optional
+        Where the camera starts (see :class:`Scene`; default front-right).
     reference : str
         What ``truth`` is, in the distance readout: "rknee is 0.4 in from *the true*
         joint" (default), or e.g. ``"Plug-in Gait's"`` for another model's joint
@@ -133,7 +135,7 @@ class Explorer:
     def __init__(self, script, trial, truth=None, params=None, joints=None, frame=0,
                  width=640, height=460, labels="auto", continuous_update=False, plots=True,
                  run_kwargs=None, up="auto", sliders=None, focus=None, distances=None,
-                 planes=None, reference="the true"):
+                 planes=None, reference="the true", view=None):
         import ipywidgets as widgets
 
         import mocaptutor as mt
@@ -169,7 +171,8 @@ class Explorer:
         self.reference = str(reference)
         if labels == "auto" and focus is not None:
             labels = [focus, *self._parent_of(focus)]
-        extra = {k: v for k, v in (("focus", focus), ("planes", planes)) if v is not None}
+        extra = {k: v for k, v in (("focus", focus), ("planes", planes), ("view", view))
+                 if v is not None}
         self.scene = self.scene_class(self.data, names=self.names, frame=self.frame, width=width,
                                       height=height, labels=labels, **extra)
         self.scrubber = FrameScrubber(self.n_frames, self.data.rate, frame=self.frame,

@@ -177,6 +177,12 @@ class Scene:
     planes : list of tuple of 3 str, optional
         Triangles to draw between three markers each, translucent (e.g. the leg plane
         ``("RHIP", "RKNE", "RANK")`` of section 13.5.2, Figure 13.4).
+    view : {"front-right", "right"} or array_like of 3 float
+        Where the camera starts, seen from what it looks at: in front of and to the right
+        of the performer (default; the chapter's performer faces -Z), from the performer's
+        own right side (``"right"``, the view of a knee bending; it follows the ``root``
+        marker's axes, so it works whichever way a real performer walks), or a direction
+        in the chapter's axes.
 
     Attributes
     ----------
@@ -198,7 +204,7 @@ class Scene:
 
     def __init__(self, data: MotionData, names=None, frame=0, width=640, height=480,
                  tripod_size=None, labels="auto", marker_size=None, follow=True, focus=None,
-                 planes=None):
+                 planes=None, view="front-right"):
         import pythreejs as p3
 
         self._p3 = p3
@@ -325,7 +331,7 @@ class Scene:
         c = self._centres[start] if len(self._centres) else np.asarray(self.centre, float)
         self._followed = np.array(c, dtype=float)
         d = self.distance
-        view = np.array([0.55, 0.25, -0.8])
+        view = self._view_direction(data, view, start)
         cam_pos = tuple(float(v) for v in c + d * view / np.linalg.norm(view))
         # every material is unlit (basic), so the scene needs no lights
         self.camera = p3.PerspectiveCamera(position=cam_pos, up=(0, 1, 0), fov=40,
@@ -402,6 +408,32 @@ class Scene:
         c = _fill_gaps(c)
         c[:, 1] = self.floor + 0.5 * self.size
         return c
+
+    @staticmethod
+    def _view_direction(data, view, frame):
+        """Unit vector from the point looked at towards the camera (display axes)."""
+        if isinstance(view, str):
+            if view == "front-right":
+                return np.array([0.55, 0.25, -0.8])
+            if view != "right":
+                raise ValueError(f"view must be 'front-right', 'right' or a direction, not {view!r}")
+            name = "root" if "root" in data.orientations else next(iter(data.orientations), None)
+            R = data.orientations[name][frame] if name is not None else np.full((3, 3), np.nan)
+            if not np.all(np.isfinite(R)):
+                R = np.eye(3)
+            right, front = R[:, 0].copy(), -R[:, 2].copy()
+            right[1] = front[1] = 0.0                       # level: across the floor only
+            if np.linalg.norm(right) < 1e-6 or np.linalg.norm(front) < 1e-6:
+                right, front = np.array([1.0, 0, 0]), np.array([0, 0, -1.0])
+            right /= np.linalg.norm(right)
+            front /= np.linalg.norm(front)
+            v = 0.9 * right + 0.3 * front + np.array([0.0, 0.2, 0.0])
+        else:
+            v = np.asarray(view, dtype=float)
+        n = np.linalg.norm(v)
+        if not (v.shape == (3,) and n > 0):
+            raise ValueError(f"view must be a non-zero 3-vector, not {view!r}")
+        return v / n
 
     def _focus_centres(self, data):
         """Position of the focus marker in every frame, shape (F, 3) (gaps filled)."""
