@@ -12,6 +12,7 @@ lessons keep answers out of titles (see notebooks/README.md).
 """
 from __future__ import annotations
 
+import functools
 import json
 import re
 from pathlib import Path
@@ -79,7 +80,9 @@ def _giveaways(checker, student, text) -> list:
     return found
 
 
+@functools.lru_cache(maxsize=None)
 def _run(path):
+    """The notebook run from a fresh kernel (once per session: two tests read it)."""
     import nbformat
     from nbclient import NotebookClient
 
@@ -170,3 +173,23 @@ def test_every_notebook_is_covered():
         nb = json.loads(p.read_text())
         src = "".join("".join(c["source"]) for c in nb["cells"])
         assert _CHECK.search(src), p.name
+
+
+_MINUS_ZERO = re.compile(r"(?<![\w.])-0(?:\.0*)?(?![\d.eE])")
+
+
+def test_minus_zero_is_recognised():
+    assert _MINUS_ZERO.findall("[-0.  -5.7 -0.00] -0.5 -0.05 x-0 -0") == ["-0.", "-0.00", "-0"]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("path", PATHS, ids=[p.stem for p in PATHS])
+def test_no_output_reads_minus_zero(path):
+    """A rounded value that is zero reads 0, never -0 or -0.00 (a student reads a sign into it)."""
+    nb = _run(path)
+    bad = []
+    for i, cell in enumerate(nb.cells):
+        if cell.cell_type == "code":
+            text = _text(cell)[len("".join(cell.source)):]
+            bad += [f"cell {i}: {m}" for m in _MINUS_ZERO.findall(text)]
+    assert not bad, bad

@@ -120,8 +120,15 @@ def test_focus_aims_the_camera_at_that_marker_from_closer_up():
 
 def test_tripods_scale_with_the_view():
     wide, close = Scene(_data()), Scene(_data(), focus="knee")
-    assert wide.tripod_size == pytest.approx(0.1 * wide.distance)
-    assert close.tripod_size < wide.tripod_size
+    # a body: tripods a steady share of the view, larger on screen when the camera comes closer
+    assert 0.04 < wide.tripod_size / wide.distance < 0.06
+    assert 0.08 < close.tripod_size / close.distance < 0.12
+    # tripods on their own (no captured markers): large against their spread, all in view
+    t = np.zeros((2, 3))
+    alone = MotionData(positions={"a": t - [1.5, 0, 0], "b": t + [1.5, 0, 0]})
+    sc = Scene(alone)
+    assert sc.tripod_size >= 0.3 * 3.0
+    assert sc.distance * np.tan(np.radians(20)) > 0.5 * (3.0 + 2 * sc.tripod_size) * 0.9
     assert Scene(_data(), tripod_size=3.0).tripod_size == 3.0
 
 

@@ -157,9 +157,10 @@ class Scene:
     width, height : int
         Size of the canvas in pixels.
     tripod_size : float, optional
-        Axis length in data units. Default: a tenth of the camera's distance, so that
-        a tripod looks the same size whether the view shows a whole walk, one leg or
-        a single frame (at least 5 % of the subject's size).
+        Axis length in data units. Default: a share of the view, so that tripods look
+        alike whether the view shows a whole body (12 % of its size), one joint close up
+        (13 % of the body, at half the distance) or a few tripods on their own (35 % of
+        their spread, and the camera frames them axes included).
     labels : {"auto", "all", "virtual", "real", None} or list of str
         Which markers get a text label. ``"auto"`` labels all of them when
         there are at most 40, else only the virtual ones. A list names the markers
@@ -217,10 +218,19 @@ class Scene:
         if focus is not None and self.focus is None:
             raise KeyError(f"focus {focus!r} is not a marker of the scene; it has "
                            f"{', '.join([*self.names, *self.real_names][:12])} ...")
-        # the camera's distance from the point it looks at: the whole subject, or one joint
-        self.distance = (1.3 if self.focus else 2.6) * self.size
-        self.tripod_size = (float(tripod_size) if tripod_size
-                            else max(0.1 * self.distance, 0.05 * self.size))
+        # the camera's distance from the point it looks at (the whole subject, one joint, or a
+        # few tripods on their own), and tripods a fixed share of the view at that distance
+        markerless = not self.real_names
+        if tripod_size:
+            self.tripod_size = float(tripod_size)
+        elif markerless:
+            self.tripod_size = 0.35 * self.size
+        else:
+            self.tripod_size = (0.13 if self.focus else 0.117) * self.size
+        if markerless:       # only tripods: frame them, axes included
+            self.distance = 1.8 * (self.size + 2.0 * self.tripod_size)
+        else:
+            self.distance = (1.3 if self.focus else 2.6) * self.size
         self.marker_size = float(marker_size) if marker_size else 0.05 * self.size
         self.counters = {"frame_updates": 0, "data_updates": 0}
         self.timings = {"prepare": 0.0, "send": 0.0}
