@@ -87,18 +87,22 @@ def check_rank_joints(answer):
     return wrong("; ".join(parts) + ".")
 
 
-def ankle_drop() -> float:
-    """How much lower (in) the right ankle's lowest point is with :data:`LONG_LEGS` than the truth's."""
+#: The leg lengths of exercise 2: thigh 0.7 in and shin 0.45 in longer than the performer's.
+EXERCISE_LEGS = {"thigh": 15.7, "shin": 14.45}
+
+
+def ankle_drop(legs=None) -> float:
+    """How much lower (in) the right ankle's lowest point is with ``legs`` (default
+    :data:`LONG_LEGS`) than the truth's."""
     import mocaptutor as mt
 
     w = walk()
-    r = mt.run(full_body(), w.trial, params=LONG_LEGS)
+    r = mt.run(full_body(), w.trial, params=LONG_LEGS if legs is None else legs)
     return float(np.nanmin(w.truth.position("rankle")[:, 1]) - np.nanmin(r.position("rankle")[:, 1]))
 
 
-@expects(ankle_drop, tol=0.1)
 def check_ankle_drop(answer):
-    """Exercise 2: how many inches lower the ankle's lowest point is with both leg bones 1 in long."""
+    """Former exercise 2 (the notebook's plot shows its answer): lower the ankle's lowest point is with both leg bones 1 in long."""
     if answer is None:
         return hint("run with params=lesson.LONG_LEGS and compare the lowest y of rankle with the "
                     "truth's.")
@@ -111,6 +115,27 @@ def check_ankle_drop(answer):
         return correct(f"about {want:.2f} in: the two extra inches go straight into the floor, because "
                        "nothing in the method pulls the foot back to where its markers are.")
     if abs(v + want) <= 0.1:
+        return wrong("right size, wrong sign: the question asks how much *lower* it is.")
+    return wrong("not quite: take the truth's lowest ankle height minus the processed one.")
+
+
+@expects(lambda: ankle_drop(EXERCISE_LEGS), tol=0.05)
+def check_drop(answer):
+    """Exercise 2: how many inches lower the ankle's lowest point is with :data:`EXERCISE_LEGS`."""
+    if answer is None:
+        return hint("run with params=lesson.EXERCISE_LEGS and compare the lowest y of rankle with "
+                    "the truth's lowest.")
+    try:
+        v = float(answer)
+    except (TypeError, ValueError):
+        return wrong(f"{answer!r} is not a length.")
+    if not np.isfinite(v):
+        return wrong("give a finite length.")
+    want = ankle_drop(EXERCISE_LEGS)
+    if abs(v - want) <= 0.05:
+        return correct(f"about {want:.2f} in: the extra length of both bones goes into the floor, "
+                       "because nothing in the method pulls the foot back to its markers.")
+    if abs(v + want) <= 0.05:
         return wrong("right size, wrong sign: the question asks how much *lower* it is.")
     return wrong("not quite: take the truth's lowest ankle height minus the processed one.")
 

@@ -228,7 +228,7 @@ class Scene:
         else:
             self.tripod_size = (0.13 if self.focus else 0.117) * self.size
         if markerless:       # only tripods: frame them, axes included
-            self.distance = 1.8 * (self.size + 2.0 * self.tripod_size)
+            self.distance = 1.25 * (self.size + 2.0 * self.tripod_size)
         else:
             self.distance = (1.3 if self.focus else 2.6) * self.size
         self.marker_size = float(marker_size) if marker_size else 0.05 * self.size
@@ -416,7 +416,8 @@ class Scene:
             warnings.simplefilter("ignore", RuntimeWarning)  # frames with no marker
             c = np.nanmedian(p, axis=1)
         c = _fill_gaps(c)
-        c[:, 1] = self.floor + 0.5 * self.size
+        # half a body above the floor; for tripods on their own, half a tripod above them
+        c[:, 1] = self.floor + 0.5 * (self.size if data.real else self.tripod_size)
         return c
 
     @staticmethod
