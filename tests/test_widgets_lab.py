@@ -6,20 +6,13 @@ pytest.importorskip("pythreejs")
 pytest.importorskip("anywidget")
 
 import mocaptutor as mt  # noqa: E402
+from mocaptutor.paths import script_path  # noqa: E402
 from mocaptutor.widgets import ScriptLab  # noqa: E402
 
-#: Pass 1 of the chapter's right leg, as printed (13.5.2), one line each.
-CHAPTER = """position root RHIP LHIP .5
-orient root RHIP x+ LBAK z+,
-rotate root x+ 45.
-position rhips root RHIP 0
-move rhips 6 0 0
-position rknee RKNE RANK 0
-orient rknee RANK Y- RHIP Z+
-move rknee -2 0 0
-position rankle RANK RKNE 0
-orient rankle RKNE Y+ RHIP Z+
-move rankle -2 0 0.""".splitlines()
+#: Pass 1 of the chapter's right leg, as printed (13.5.2), one line each (chapter_leg.mcs keeps
+#: the book's lines verbatim).
+CHAPTER = [c.text for c in mt.load_script(script_path("chapter_leg")).pass_commands("1")
+           if c.target in ("root", "rhips", "rknee", "rankle")]
 
 
 @pytest.fixture(scope="module")
@@ -51,6 +44,10 @@ def _type(lab, lines):
     return text
 
 
+def test_the_chapter_lines():
+    assert len(CHAPTER) == 11 and CHAPTER[2] == "rotate root x+ 45." and CHAPTER[-1] == "move rankle -2 0 0."
+
+
 def test_an_empty_lab_has_no_result_and_no_error(lab):
     assert lab.text == "" and lab.result.names == [] and lab.error is None and lab.warnings == []
     assert lab.scene.shown == []
@@ -80,6 +77,12 @@ def test_typing_the_chapter_builds_root_hips_knee_ankle(lab):
     assert lab.explorer.stepper.slider.max == len(CHAPTER)
     lab.explorer.step_to(3)
     assert lab.scene.shown == ["root"]
+    assert lab.editor.step_line == 3              # the command's line is marked in the editor
+    lab.explorer.step_to(len(CHAPTER))
+    assert lab.editor.step_line == 0
+    lab.explorer.step_to(5)
+    lab.text = text                               # an edit shows the whole script again
+    assert lab.explorer.stepper.value == len(CHAPTER) and lab.scene.shown == made
 
 
 def test_a_typo_shows_line_and_column_and_keeps_the_last_good_scene(lab):
@@ -181,3 +184,68 @@ def test_plots_follow_the_markers(perf):
     lab.text = "\n".join(CHAPTER) + "\n"
     assert lab.explorer.joints == ["root", "rhips", "rknee"]
     assert lab.explorer.plots_box.children == (lab.explorer.plots.image,)
+
+
+def test_plotted_truth_is_measured_as_the_script_measures(perf):
+    from mocaptutor.angles import joint_angles
+
+    lab = ScriptLab(perf.trial, "\n".join(CHAPTER) + "\n", truth=perf.truth,
+                    joints=["rhips", "rknee"])
+    ex = lab.explorer
+    assert ex.joints == ["rhips", "rknee"]
+    # no joint lines: the student's angles are against the lab, and so is the truth drawn
+    np.testing.assert_allclose(ex._truth["rknee"], joint_angles(perf.truth.orientation("rknee"))[0])
+    lab.text = lab.text + "joint root\njoint rhips root ZXY\njoint rknee rhips ZXY\n"
+    np.testing.assert_allclose(ex._truth["rknee"], perf.truth.angles("rknee"), atol=1e-9)
+    lab.text = lab.text.replace("joint rknee rhips ZXY", "joint rknee root ZXY")
+    want = joint_angles(perf.truth.orientation("rknee"), "ZXY", perf.truth.orientation("root"))[0]
+    np.testing.assert_allclose(ex._truth["rknee"], want, atol=1e-9)
+
+
+def test_the_scene_shows_as_many_markers_as_it_holds(perf):
+    lab = ScriptLab(perf.trial, "\n".join(CHAPTER[:3]) + "\n", plots=False, capacity=2)
+    good = lab.result
+    many = "\n".join(CHAPTER) + "\n"
+    lab.text = many
+    # the scene shows the first markers it has room for; the run itself is kept
+    assert lab.error is None and lab.scene.shown == ["root", "rhips"]
+    assert lab.result is not good and lab.result.names == ["root", "rhips", "rknee", "rankle"]
+
+
+def test_a_view_that_cannot_show_a_run_keeps_the_last_one(perf, monkeypatch):
+    lab = ScriptLab(perf.trial, "\n".join(CHAPTER[:3]) + "\n", plots=False)
+    good = lab.result
+    show = lab.explorer.show
+
+    def broken(script, result):
+        if "rhips" in result.names:
+            raise RuntimeError("no room")
+        return show(script, result)
+
+    monkeypatch.setattr(lab.explorer, "show", broken)
+    lab.text = "\n".join(CHAPTER[:5]) + "\n"
+    assert lab.result is good and lab.scene.shown == ["root"]
+    assert "cannot show this run" in lab.error.message and "no room" in lab.status.value
+
+
+def test_typing_makes_no_new_widgets_once_the_plots_exist(perf):
+    from mocaptutor.widgets import widget_count
+
+    lab = ScriptLab(perf.trial, "\n".join(CHAPTER[:3]) + "\n")
+    image = lab.explorer.plots.image
+    n = widget_count()
+    _type(lab, CHAPTER)                  # the plotted joints change twice on the way
+    assert lab.explorer.joints == ["root", "rhips", "rknee"]
+    assert lab.explorer.plots.image is image and lab.explorer.plots_box.children == (image,)
+    assert widget_count() == n
+
+
+def test_the_error_table_is_in_the_trials_units():
+    perf = mt.synth.perform("walk", seconds=0.5, rate=40, seed=5, units="mm")
+    text = "units in\n" + "\n".join(CHAPTER[:5]).replace("move rhips 6", "move rhips 7") + "\n"
+    lab = ScriptLab(perf.trial, text, truth=perf.truth, plots=False)
+    assert lab.result.units == "in" and "distance (mm)" in lab.truth_readout.value
+    e = lab.joint_errors["rhips"].position        # inches, as the script runs
+    rms_mm = float(np.sqrt(np.mean(e ** 2))) * 25.4
+    assert rms_mm == pytest.approx(25.4, abs=0.01)    # an inch too far out
+    assert f"{rms_mm:.2f}" in lab.truth_readout.value

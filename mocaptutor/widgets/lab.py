@@ -20,7 +20,7 @@ What the student sees, and the same from Python:
 - only the commands from the first changed line on are computed again (``previous=`` of
   :func:`mocaptutor.run`; :attr:`Result.recomputed` lists them);
 - with ``truth=`` the true joints are faint tripods and a table gives each joint's error:
-  distance in the trial's (the script's) units and the angle between the frames in degrees.
+  distance in the trial's units and the angle between the frames in degrees.
 """
 from __future__ import annotations
 
@@ -37,6 +37,14 @@ from .lab_scene import LabScene, truth_data
 from .plots import AnglePlots
 
 __all__ = ["ScriptLab"]
+
+
+def _close(widget):
+    """Close a widget and its layout (both are models in the kernel and the browser)."""
+    layout = getattr(widget, "layout", None)
+    widget.close()
+    if layout is not None:
+        layout.close()
 
 
 class _LabExplorer(Explorer):
@@ -71,24 +79,59 @@ class _LabExplorer(Explorer):
         self._update_readout()
 
     def show_plots(self, enabled):
-        """Angle plots of the current joints, rebuilt when the set of joints changes."""
+        """The joints whose angles are shown (readout, and plots if ``enabled``); the plots
+        are rebuilt when that set of joints changes."""
         t0 = time.perf_counter()
-        joints = self._default_joints() if enabled else []
-        if joints != self.joints or self.plots is None and joints:
+        joints = self._default_joints()
+        # what the plots are drawn for: the joints, and each one's parent and sequence
+        key = [(j, getattr(self.script.joint(j), "parent", None), self._sequence(j)) for j in joints]
+        if key != getattr(self, "_plotted", None) or (enabled and self.plots is None and joints):
+            self._plotted = key
             self.joints = joints
             self.sequences = {j: self._sequence(j) for j in joints}
             self._truth = self._truth_angles()
+            image = self.plots.image if self.plots is not None else None
             self.plots = None
-            if joints:
+            if enabled and joints:
                 angles, singular = self._angles()
                 self.plots = AnglePlots(joints, self.time, angles, sequences=self.sequences,
                                         truth=self._truth, singular=singular, frame=self.frame)
+                if image is not None:  # one image widget for every set of joints
+                    _close(self.plots.image)
+                    self.plots.image = image
+                    self.plots.redraw()
+            elif image is not None:
+                _close(image)
             if self.plots_box is not None:
                 self.plots_box.children = (self.plots.image,) if self.plots is not None else ()
             self._update_readout()
             self.timings["plots"] = time.perf_counter() - t0
         else:
             self._refresh_plots()
+
+    def _default_joints(self):
+        wanted = self._lab.plot_joints
+        if wanted is None:
+            return super()._default_joints()
+        return [j for j in wanted if j in self.names]
+
+    def _truth_angles(self):
+        """The truth's angles as the script measures them: against the parent its ``joint``
+        line names, else against the lab (as the student's own are)."""
+        if self.truth is None:
+            return None
+        from ..angles import joint_angles
+
+        out = {}
+        have = set(getattr(self.truth, "names", []))
+        for j in self.joints:
+            if j not in have:
+                continue
+            decl = self.script.joint(j) if hasattr(self.script, "joint") else None
+            parent = decl.parent if decl is not None and decl.parent in have else None
+            R_parent = self.truth.orientation(parent) if parent else None
+            out[j] = joint_angles(self.truth.orientation(j), self.sequences.get(j, "ZXY"), R_parent)[0]
+        return out
 
     def _frame_changed(self, frame):
         super()._frame_changed(frame)
@@ -112,6 +155,8 @@ class ScriptLab:
         Size of the 3D view in pixels (the editor is as high).
     plots : bool
         Show angle plots of the script's joints (or of its first three markers).
+    joints : list of str, optional
+        Plot (and read out) these markers' angles, those of them the script makes.
     up : {"auto", "y", "z"}
         Lab axis drawn upwards (see :class:`~mocaptutor.widgets.Explorer`).
     capacity : int
@@ -142,7 +187,8 @@ class ScriptLab:
     truth_readout : ipywidgets.HTML
         Per-joint errors against the truth (class ``mt-truth-errors``).
     joint_errors : dict of str to JointError
-        The errors behind that table, per frame (empty without a truth).
+        The errors behind that table, per frame, in the script's units (empty without a
+        truth); the table shows distances in the trial's units.
     counters : dict of str to int
         ``edits``, ``runs`` (that worked), ``errors``.
     timings : dict of str to float
@@ -154,7 +200,7 @@ class ScriptLab:
     """
 
     def __init__(self, trial, text="", *, truth=None, params=None, width=560, height=440,
-                 plots=True, up="auto", capacity=64, run_kwargs=None, debounce_ms=150):
+                 plots=True, joints=None, up="auto", capacity=64, run_kwargs=None, debounce_ms=150):
         import ipywidgets as widgets
 
         import mocaptutor as mt
@@ -166,6 +212,7 @@ class ScriptLab:
         self.run_kwargs = dict(run_kwargs or {})
         self.source = "<lab>"
         self.plots_enabled = bool(plots)
+        self.plot_joints = list(joints) if joints is not None else None
         self.result = None
         self.error = None
         self.warnings = []
@@ -193,6 +240,7 @@ class ScriptLab:
                                     ex.readout, self.truth_readout, ex.plots_box])
         self.widget.add_class("mt-script-lab")
         self.editor.observe(self._typed, names="text")
+        ex.stepper.slider.observe(self._stepped, names="value")
         self._edit(str(text))
 
     # --- the Python API -------------------------------------------------------------------
@@ -219,6 +267,12 @@ class ScriptLab:
         self.explorer.set_frame(frame)
 
     # --- one edit -----------------------------------------------------------------------
+    def _stepped(self, change):
+        """The stepper stopped after command k: mark its line in the editor (none at the end)."""
+        st = self.explorer.stepper
+        k = int(change["new"])
+        self.editor.step_line = (st.line_of(k) or 0) if k < len(st.commands) else 0
+
     def _typed(self, change):
         self._edit(change["new"])
 
@@ -251,10 +305,17 @@ class ScriptLab:
             self._failed(ScriptError(f"{type(exc).__name__}: {exc}", source=self.source), t0)
             return
         self.timings["run"] = time.perf_counter() - t1
+        ex = self.explorer
+        try:
+            ex.show(script, result)
+        except Exception as exc:  # noqa: BLE001 - the view could not show it: say so, keep the last
+            if self.result is not None:
+                ex.show(self.result.script, self.result)
+            self._failed(ScriptError(f"cannot show this run: {type(exc).__name__}: {exc}",
+                                     source=self.source), t0)
+            return
         self.result, self.error = result, None
         self.counters["runs"] += 1
-        ex = self.explorer
-        ex.show(script, result)
         self.timings["scene"] = ex.timings["scene"]
         t1 = time.perf_counter()
         self.joint_errors = joint_errors(result, self.truth) if self.truth is not None else {}
@@ -305,11 +366,16 @@ class ScriptLab:
         if not self.joint_errors:
             self.truth_readout.value = ""
             return
+        from ..trial import unit_scale
+
         i = self.explorer.frame
-        units = html.escape(str(self.result.units or ""))
+        units = self.trial.units or self.result.units
+        scale = unit_scale(self.result.units, units) if self.result.units and units else 1.0
+        units = html.escape(str(units or ""))
         rows = []
         with np.errstate(invalid="ignore"):
             for name, e in self.joint_errors.items():
+                e = type(e)(e.position * scale, e.angle)   # in the trial's units
                 rms_p = np.sqrt(np.nanmean(e.position ** 2)) if np.isfinite(e.position).any() else np.nan
                 rms_a = np.sqrt(np.nanmean(e.angle ** 2)) if np.isfinite(e.angle).any() else np.nan
                 rows.append(
