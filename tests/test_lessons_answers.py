@@ -27,6 +27,7 @@ PATHS = sorted(NOTEBOOKS.glob("[0-9][0-9]_*.ipynb"))
 
 _NUMBER = re.compile(r"(?<![\w.])[-−]?\d+(?:\.\d+)?(?:[eE][-+]?\d+)?")
 _CHECK = re.compile(r"\b(\w+)\.(check_\w+)\(")
+_STEP_CHECK = re.compile(r"\b(\w+)\.check\(\s*[\"'](\w+)[\"']")
 _IMPORT = re.compile(r"from mocaptutor\.lessons import ([\w ,]+)")
 _STUDENT = re.compile(r"^STUDENT\s*=\s*(\d+)", re.M)
 
@@ -82,14 +83,34 @@ def _giveaways(checker, student, text) -> list:
 
 @functools.lru_cache(maxsize=None)
 def _run(path):
-    """The notebook run from a fresh kernel (once per session: two tests read it)."""
+    """The notebook run from a fresh kernel, as a student runs it (once per session: two tests
+    read it). notebooks/conftest.py asks nbval's runs to fill in the lab solutions; this run
+    does not, so the kernel starts without ``MOCAPTUTOR_SOLUTIONS``."""
+    import os
+
     import nbformat
     from nbclient import NotebookClient
 
     nb = nbformat.read(str(path), as_version=4)
-    NotebookClient(nb, timeout=180, kernel_name="python3",
-                   resources={"metadata": {"path": str(path.parent)}}).execute()
+    saved = os.environ.pop("MOCAPTUTOR_SOLUTIONS", None)
+    try:
+        NotebookClient(nb, timeout=180, kernel_name="python3",
+                       resources={"metadata": {"path": str(path.parent)}}).execute()
+    finally:
+        if saved is not None:
+            os.environ["MOCAPTUTOR_SOLUTIONS"] = saved
     return nb
+
+
+def _solution_lines(module, key) -> list:
+    """The lines a step of a lesson with ``SOLUTIONS`` (notebook 12) adds to the step before it."""
+    sols = list(module.SOLUTIONS)
+    text = module.SOLUTIONS[key]
+    before = set()
+    for k in sols[: sols.index(key)]:
+        before |= set(module.SOLUTIONS[k].splitlines())
+    return [ln for ln in text.splitlines()
+            if ln.strip() and not ln.lstrip().startswith("#") and ln not in before]
 
 
 @pytest.mark.slow
@@ -108,11 +129,28 @@ def test_no_answer_appears_above_its_checker(path):
     for i, cell in enumerate(cells):
         if cell.cell_type != "code":
             continue
+        # a lesson that keeps its lab solutions as text (notebook 12): a step's own lines must
+        # not all appear in one cell above its check
+        steps = [(a, k) for a, k in _STEP_CHECK.findall(sources[i]) if a in modules]
+        steps += [(a, n.removeprefix("check_")) for a, n in _CHECK.findall(sources[i])
+                  if a in modules and not hasattr(getattr(importlib.import_module(
+                      f"mocaptutor.lessons.{modules[a]}"), n, None), "expected")]
+        for alias, key in steps:
+            module = importlib.import_module(f"mocaptutor.lessons.{modules[alias]}")
+            assert key in getattr(module, "SOLUTIONS", {}), \
+                f"{modules[alias]}: no @expects and no SOLUTIONS[{key!r}] for cell {i}"
+            checked += 1
+            lines = _solution_lines(module, key)
+            for k in range(i):
+                text = _text(cells[k])
+                if lines and all(ln in text for ln in lines):
+                    problems.append(f"cell {k} shows the solution of {key} (cell {i})")
         for alias, name in _CHECK.findall(sources[i]):
             if alias not in modules:
                 continue
             checker = getattr(importlib.import_module(f"mocaptutor.lessons.{modules[alias]}"), name)
-            assert hasattr(checker, "expected"), f"{modules[alias]}.{name} has no @expects"
+            if not hasattr(checker, "expected"):
+                continue                        # checked above, by its SOLUTIONS
             checked += 1
             for k in range(i):
                 for hit in _giveaways(checker, student, _text(cells[k])):
@@ -168,11 +206,11 @@ def test_a_per_student_performer_changes_the_answers():
 
 def test_every_notebook_is_covered():
     names = {p.stem[:2] for p in PATHS}
-    assert {f"{n:02d}" for n in range(12)} <= names
+    assert {f"{n:02d}" for n in range(13)} <= names
     for p in PATHS:
         nb = json.loads(p.read_text())
         src = "".join("".join(c["source"]) for c in nb["cells"])
-        assert _CHECK.search(src), p.name
+        assert _CHECK.search(src) or _STEP_CHECK.search(src), p.name
 
 
 _MINUS_ZERO = re.compile(r"(?<![\w.])-0(?:\.0*)?(?![\d.eE])")

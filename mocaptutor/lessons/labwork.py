@@ -13,7 +13,26 @@ import numpy as np
 
 from . import correct, hint, wrong
 
-__all__ = ["check_joint", "check_frame", "start_text", "lab_error", "as_run", "frame_angle"]
+__all__ = ["check_joint", "check_frame", "start_text", "lab_error", "as_run", "frame_angle",
+           "with_solution"]
+
+
+def with_solution(check, lab, solution: str, what: str):
+    """Run ``check(lab)``; when the notebooks run with their solutions filled in
+    (``MOCAPTUTOR_SOLUTIONS=1``, as nbval does, see notebook 12), put ``solution`` into the lab
+    first and raise if it does not pass."""
+    from .nb12 import solving
+
+    if not solving():
+        return check(lab)
+    if hasattr(lab, "text"):
+        lab.text = solution
+    else:
+        lab = solution
+    fb = check(lab)
+    if fb.ok is not True:
+        raise AssertionError(f"the solution of {what} does not pass: {fb}")
+    return fb
 
 
 def start_text(script: str, keep_until: str) -> str:

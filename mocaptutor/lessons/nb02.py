@@ -125,8 +125,11 @@ def lab_solution(student=None) -> str:
 def check_lab(lab, student=None):
     """Lab exercise: a ScriptLab on ``student``'s calibration pose whose ``root`` has the true
     root's position and frame (within 1 degree)."""
-    from .labwork import check_frame
+    from .labwork import check_frame, with_solution
 
-    return check_frame(lab, "root", "root", calibration(student), 1.0,
-                       "write the three commands that make the root: where it goes, how it is "
-                       "aimed, and the turn that brings z to point straight back.")
+    def check(lab):
+        return check_frame(lab, "root", "root", calibration(student), 1.0,
+                           "write the three commands that make the root: where it goes, how it is "
+                           "aimed, and the turn that brings z to point straight back.")
+
+    return with_solution(check, lab, lab_solution(student), "notebook 02's lab exercise")

@@ -86,13 +86,15 @@ def check_lab(lab, student=None):
     """Lab exercise: a ScriptLab on ``student``'s calibration pose whose ``rhips`` is on the true
     right hip joint."""
     from . import offset_error
-    from .labwork import check_joint
+    from .labwork import check_joint, with_solution
 
     best = best_hip_width(student)
-    return check_joint(lab, "rhips", "hip", calibration(student),
-                       offset_error(HIP_SCRIPT, "hip_width", "rhips", best, student), best,
-                       "put rhips at the root with the root's frame, then move it along that "
-                       "frame's x by your performer's hip width.")
+
+    def check(lab):
+        return check_joint(lab, "rhips", "hip", calibration(student),
+                           offset_error(HIP_SCRIPT, "hip_width", "rhips", best, student), best,
+                           "put rhips at the root with the root's frame, then move it along that "
+                           "frame's x by your performer's hip width.")
 
 # --- exercise 2: the same point, another frame ------------------------------------------------
 #: The walk the notebook shows (the book's performer).
@@ -132,3 +134,5 @@ def check_swapped(value):
         return wrong("0 is the error of the chapter's line; the question is about the swapped one.")
     return wrong(f"{v:g} in is {'too much' if v > want else 'too little'}: average over every frame "
                  "of the walk.")
+
+    return with_solution(check, lab, lab_solution(student), "notebook 03's lab exercise")

@@ -115,10 +115,14 @@ def check_lab(lab, student=None):
     """Lab exercise: a ScriptLab on ``student``'s calibration pose whose ``rknee`` is on the true
     knee joint (as close as the planar-leg assumption allows)."""
     from . import offset_error
-    from .labwork import check_joint
+    from .labwork import check_joint, with_solution
 
     best = best_knee_shift(student)
-    return check_joint(lab, "rknee", "knee", calibration(student),
-                       offset_error(KNEE_SCRIPT, "knee_shift", "rknee", best, student), best,
-                       "start at the knee marker, give rknee a frame whose x is normal to the "
-                       "leg plane, and step along x to the joint.")
+
+    def check(lab):
+        return check_joint(lab, "rknee", "knee", calibration(student),
+                           offset_error(KNEE_SCRIPT, "knee_shift", "rknee", best, student), best,
+                           "start at the knee marker, give rknee a frame whose x is normal to the "
+                           "leg plane, and step along x to the joint.")
+
+    return with_solution(check, lab, lab_solution(student), "notebook 04's lab exercise")

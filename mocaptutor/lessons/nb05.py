@@ -121,10 +121,14 @@ def check_lab(lab, student=None):
     """Lab exercise: a ScriptLab on ``student``'s calibration pose whose ``rankle`` is on the true
     ankle joint (as close as the planar-leg assumption allows)."""
     from . import offset_error
-    from .labwork import check_joint
+    from .labwork import check_joint, with_solution
 
     best = best_ankle_shift(student)
-    return check_joint(lab, "rankle", "ankle", calibration(student),
-                       offset_error(ANKLE_SCRIPT, "ankle_shift", "rankle", best, student), best,
-                       "start at the ankle marker, give rankle a frame whose x is normal to the "
-                       "leg plane, and step along x to the joint.")
+
+    def check(lab):
+        return check_joint(lab, "rankle", "ankle", calibration(student),
+                           offset_error(ANKLE_SCRIPT, "ankle_shift", "rankle", best, student), best,
+                           "start at the ankle marker, give rankle a frame whose x is normal to the "
+                           "leg plane, and step along x to the joint.")
+
+    return with_solution(check, lab, lab_solution(student), "notebook 05's lab exercise")
