@@ -96,6 +96,9 @@ def check_lab(lab, student=None):
                            "put rhips at the root with the root's frame, then move it along that "
                            "frame's x by your performer's hip width.")
 
+    return with_solution(check, lab, lab_solution(student), "notebook 03's lab exercise")
+
+
 # --- exercise 2: the same point, another frame ------------------------------------------------
 #: The walk the notebook shows (the book's performer).
 WALK = dict(seconds=2.0, rate=60.0, seed=1)
@@ -134,5 +137,3 @@ def check_swapped(value):
         return wrong("0 is the error of the chapter's line; the question is about the swapped one.")
     return wrong(f"{v:g} in is {'too much' if v > want else 'too little'}: average over every frame "
                  "of the walk.")
-
-    return with_solution(check, lab, lab_solution(student), "notebook 03's lab exercise")
