@@ -24,7 +24,8 @@ def expects(answer, tol=None, reveals=None, choice=False):
     ----------
     answer : callable
         ``answer(student=N)`` (or ``answer()`` for an exercise that has no per-student
-        performer: a function without a ``student`` parameter) returns the expected answer: a number, a string, a set or a dict.
+        performer: a function without a ``student`` parameter) returns the expected
+        answer: a number, a string, a set or a dict.
     tol : float or dict of str to float, optional
         The largest difference from a numeric answer the checker accepts (per key for
         a dict answer). None: the answer is not a number.

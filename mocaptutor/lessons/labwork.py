@@ -98,15 +98,9 @@ def check_joint(lab, joint, what, perf, best_error, offset, step_hint):
     -------
     Feedback
     """
-    if lab is None:
-        return hint(step_hint)
-    lab, err = as_run(lab, perf.trial)
-    if err is not None:
-        return wrong(f"the lab's text does not run yet ({err}); fix that line first.")
-    truth = perf.truth
-    d = lab_error(lab, joint, truth)
-    if d is None:
-        return hint(f"no marker {joint!r} yet: {step_hint}")
+    lab, d, early = _first_look(lab, joint, perf, step_hint)
+    if early is not None:
+        return early
     if not np.isfinite(d):
         return wrong(f"{joint} is undefined in every frame: check the orient's points.")
     if d <= best_error + 0.1:
@@ -123,6 +117,20 @@ def check_joint(lab, joint, what, perf, best_error, offset, step_hint):
                  "size of the move.")
 
 
+def _first_look(lab, joint, perf, step_hint):
+    """What every lab check does first: ``(run, distance of joint from the truth, feedback)``,
+    the feedback set (and the rest None) when there is nothing to judge yet."""
+    if lab is None:
+        return None, None, hint(step_hint)
+    lab, err = as_run(lab, perf.trial)
+    if err is not None:
+        return None, None, wrong(f"the lab's text does not run yet ({err}); fix that line first.")
+    d = lab_error(lab, joint, perf.truth)
+    if d is None:
+        return None, None, hint(f"no marker {joint!r} yet: {step_hint}")
+    return lab, d, None
+
+
 def frame_angle(Ra, Rb) -> np.ndarray:
     """Angle (degrees) of the turn between two series of frames, shape (F,)."""
     rel = np.swapaxes(np.asarray(Ra, float), -1, -2) @ np.asarray(Rb, float)
@@ -133,15 +141,10 @@ def frame_angle(Ra, Rb) -> np.ndarray:
 def check_frame(lab, joint, what, perf, tol_deg, step_hint):
     """Verdict on a lab exercise "make ``joint`` with the true frame": its position within
     0.1 in and its axes within ``tol_deg`` degrees of the truth's, on average."""
-    if lab is None:
-        return hint(step_hint)
-    lab, err = as_run(lab, perf.trial)
-    if err is not None:
-        return wrong(f"the lab's text does not run yet ({err}); fix that line first.")
+    lab, d, early = _first_look(lab, joint, perf, step_hint)
+    if early is not None:
+        return early
     truth = perf.truth
-    d = lab_error(lab, joint, truth)
-    if d is None:
-        return hint(f"no marker {joint!r} yet: {step_hint}")
     result = getattr(lab, "result", lab)
     a = frame_angle(result.orientation(joint), truth.orientation(joint))
     turn = float(np.nanmean(a)) if np.any(np.isfinite(a)) else float("nan")
@@ -157,3 +160,56 @@ def check_frame(lab, joint, what, perf, tol_deg, step_hint):
                      "look at the signs of the axes.")
     return wrong(f"{joint} is in the right place but its frame is {turn:.1f} degrees off the "
                  "true one: which turn is still missing, and by how much?")
+
+
+class StepLab:
+    """A lab exercise whose step ends by moving the new joint by one parameter: the hip (03),
+    the knee (04), the ankle (05). One object gives the lesson module its three functions.
+
+    Parameters
+    ----------
+    script : str
+        The lesson's script (its lines before ``first_line`` start the lab).
+    first_line : str
+        The first line of the step the student writes.
+    lines : str
+        The step's lines, with ``{value}`` where the student's performer's number goes.
+    param, joint, what : str
+        The parameter the step's move uses, the joint it makes, its name in messages.
+    best : callable
+        ``best(student)``: the lesson's best value of ``param`` for that performer.
+    step_hint : str
+        A hint about the step that does not give it away.
+    notebook : str
+        "04": names the exercise in a failed solution's message.
+
+    Attributes
+    ----------
+    start, solution, check : callable
+        ``lab_start()``, ``lab_solution(student)`` and ``check_lab(lab, student)``.
+    """
+
+    def __init__(self, script, first_line, lines, param, joint, what, best, step_hint, notebook):
+        self.script, self.first_line, self.lines = script, first_line, lines
+        self.param, self.joint, self.what, self.best = param, joint, what, best
+        self.step_hint, self.notebook = step_hint, notebook
+
+    def start(self) -> str:
+        """What the lab starts with: the lesson's script before the step."""
+        return start_text(self.script, self.first_line)
+
+    def solution(self, student=None) -> str:
+        """The whole lab text with the step written for ``student``'s performer."""
+        return self.start() + self.lines.format(value=self.best(student))
+
+    def check(self, lab, student=None):
+        """The verdict on ``lab`` (a ScriptLab, a Result or a text) for ``student``'s performer."""
+        from . import offset_error
+        from .nb02 import calibration
+
+        best = self.best(student)
+        reach = offset_error(self.script, self.param, self.joint, best, student)
+        perf = calibration(student)
+        return with_solution(
+            lambda lab: check_joint(lab, self.joint, self.what, perf, reach, best, self.step_hint),
+            lab, self.solution(student), f"notebook {self.notebook}'s lab exercise")

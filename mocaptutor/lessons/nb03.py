@@ -14,6 +14,7 @@ from ..script import parse_script
 from .nb02 import calibration, run_on_calibration
 from . import best_offset, check_offset, correct, hint, joint_error, wrong, OFFSET_TOL
 from .answers import expects
+from .labwork import StepLab
 
 __all__ = ["HIP_SCRIPT", "calibration", "hip_error", "check_hip_width", "check_move_frame"]
 
@@ -69,34 +70,29 @@ def check_move_frame(answer):
 
 
 # --- the lab exercise: write the hip's two lines ---------------------------------------------
+_LAB = StepLab(HIP_SCRIPT, "position rhips",
+               "position rhips root RHIP 0\nmove rhips {value:.2f} 0 0\n",
+               "hip_width", "rhips", "hip", best_hip_width,
+               "put rhips at the root with the root's frame, then move it along that "
+               "frame's x by your performer's hip width.", "03")
+
+
 def lab_start() -> str:
     """What the lab starts with: the root (the hip is the student's)."""
-    from .labwork import start_text
-
-    return start_text(HIP_SCRIPT, "position rhips")
+    return _LAB.start()
 
 
 def lab_solution(student=None) -> str:
-    """The right hip's two lines for ``student``'s performer (the teacher's solution)."""
-    return lab_start() + f"position rhips root RHIP 0\nmove rhips {best_hip_width(student):.2f} 0 0\n"
+    """The lab's text with the right hip's two lines
+    for ``student``'s performer (the teacher's solution)."""
+    return _LAB.solution(student)
 
 
 @expects(lab_solution)
 def check_lab(lab, student=None):
     """Lab exercise: a ScriptLab on ``student``'s calibration pose whose ``rhips`` is on the true
-    right hip joint."""
-    from . import offset_error
-    from .labwork import check_joint, with_solution
-
-    best = best_hip_width(student)
-
-    def check(lab):
-        return check_joint(lab, "rhips", "hip", calibration(student),
-                           offset_error(HIP_SCRIPT, "hip_width", "rhips", best, student), best,
-                           "put rhips at the root with the root's frame, then move it along that "
-                           "frame's x by your performer's hip width.")
-
-    return with_solution(check, lab, lab_solution(student), "notebook 03's lab exercise")
+    hip joint (as close as the lesson's own script gets it)."""
+    return _LAB.check(lab, student)
 
 
 # --- exercise 2: the same point, another frame ------------------------------------------------

@@ -14,6 +14,7 @@ from .nb02 import calibration, run_on_calibration
 from .nb00 import axis_vector
 from . import best_offset, check_offset, correct, hint, joint_error, wrong, OFFSET_TOL
 from .answers import expects
+from .labwork import StepLab
 
 __all__ = ["KNEE_SCRIPT", "calibration", "LEG_MARKERS", "draw_leg_plane", "knee_error", "check_knee_shift",
            "check_lateral_axis"]
@@ -97,32 +98,26 @@ def check_lateral_axis(answer):
 
 
 # --- the lab exercise: write the knee's three lines --------------------------------------------
+_LAB = StepLab(KNEE_SCRIPT, "position rknee",
+               "position rknee RKNE RANK 0\norient rknee RANK Y- RHIP Z+\nmove rknee {value:.2f} 0 0\n",
+               "knee_shift", "rknee", "knee", best_knee_shift,
+               "start at the knee marker, give rknee a frame whose x is normal to the "
+               "leg plane, and step along x to the joint.", "04")
+
+
 def lab_start() -> str:
     """What the lab starts with: the root and the right hip (the knee is the student's)."""
-    from .labwork import start_text
-
-    return start_text(KNEE_SCRIPT, "position rknee")
+    return _LAB.start()
 
 
 def lab_solution(student=None) -> str:
-    """The pass-1 knee's three lines for ``student``'s performer (the teacher's solution)."""
-    return lab_start() + ("position rknee RKNE RANK 0\norient rknee RANK Y- RHIP Z+\n"
-            f"move rknee {best_knee_shift(student):.2f} 0 0\n")
+    """The lab's text with the pass-1 knee's three lines
+    for ``student``'s performer (the teacher's solution)."""
+    return _LAB.solution(student)
 
 
 @expects(lab_solution)
 def check_lab(lab, student=None):
     """Lab exercise: a ScriptLab on ``student``'s calibration pose whose ``rknee`` is on the true
-    knee joint (as close as the planar-leg assumption allows)."""
-    from . import offset_error
-    from .labwork import check_joint, with_solution
-
-    best = best_knee_shift(student)
-
-    def check(lab):
-        return check_joint(lab, "rknee", "knee", calibration(student),
-                           offset_error(KNEE_SCRIPT, "knee_shift", "rknee", best, student), best,
-                           "start at the knee marker, give rknee a frame whose x is normal to the "
-                           "leg plane, and step along x to the joint.")
-
-    return with_solution(check, lab, lab_solution(student), "notebook 04's lab exercise")
+    knee joint (as close as the lesson's own script gets it)."""
+    return _LAB.check(lab, student)

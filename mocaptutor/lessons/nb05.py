@@ -7,6 +7,7 @@ from .. import errors
 from .nb02 import calibration, run_on_calibration
 from . import best_offset, check_offset, correct, hint, joint_error, wrong, OFFSET_TOL
 from .answers import expects
+from .labwork import StepLab
 
 __all__ = ["ANKLE_SCRIPT", "calibration", "ankle_error", "check_ankle_shift", "check_ankle_axis", "LEFT_ANKLE_SCRIPT",
            "best_ankle_shift", "best_left_ankle_shift", "check_left_ankle_shift"]
@@ -103,32 +104,26 @@ def check_ankle_axis(token):
 
 
 # --- the lab exercise: write the ankle's three lines --------------------------------------------
+_LAB = StepLab(ANKLE_SCRIPT, "position rankle",
+               "position rankle RANK RKNE 0\norient rankle RKNE Y+ RHIP Z+\nmove rankle {value:.2f} 0 0\n",
+               "ankle_shift", "rankle", "ankle", best_ankle_shift,
+               "start at the ankle marker, give rankle a frame whose x is normal to the "
+               "leg plane, and step along x to the joint.", "05")
+
+
 def lab_start() -> str:
     """What the lab starts with: root, right hip and knee (the ankle is the student's)."""
-    from .labwork import start_text
-
-    return start_text(ANKLE_SCRIPT, "position rankle")
+    return _LAB.start()
 
 
 def lab_solution(student=None) -> str:
-    """The pass-1 ankle's three lines for ``student``'s performer (the teacher's solution)."""
-    return lab_start() + ("position rankle RANK RKNE 0\norient rankle RKNE Y+ RHIP Z+\n"
-            f"move rankle {best_ankle_shift(student):.2f} 0 0\n")
+    """The lab's text with the pass-1 ankle's three lines
+    for ``student``'s performer (the teacher's solution)."""
+    return _LAB.solution(student)
 
 
 @expects(lab_solution)
 def check_lab(lab, student=None):
     """Lab exercise: a ScriptLab on ``student``'s calibration pose whose ``rankle`` is on the true
-    ankle joint (as close as the planar-leg assumption allows)."""
-    from . import offset_error
-    from .labwork import check_joint, with_solution
-
-    best = best_ankle_shift(student)
-
-    def check(lab):
-        return check_joint(lab, "rankle", "ankle", calibration(student),
-                           offset_error(ANKLE_SCRIPT, "ankle_shift", "rankle", best, student), best,
-                           "start at the ankle marker, give rankle a frame whose x is normal to the "
-                           "leg plane, and step along x to the joint.")
-
-    return with_solution(check, lab, lab_solution(student), "notebook 05's lab exercise")
+    ankle joint (as close as the lesson's own script gets it)."""
+    return _LAB.check(lab, student)

@@ -165,3 +165,49 @@ def shot_until(canvas, ok, timeout_s=30.0, pause_s=0.4):
         if ok(shot) or time.monotonic() > deadline:
             return shot
         time.sleep(pause_s)
+
+
+def text_of(page, selector):
+    """The text of the first element matching ``selector`` (None when there is none)."""
+    return page.evaluate("s => { const e = document.querySelector(s); "
+                         "return e ? e.textContent.trim() : null; }", selector)
+
+
+def wait_text_changes(page, selector, old, timeout=60_000):
+    """Wait until the first element matching ``selector`` shows something other than ``old``;
+    return the new text (the HTML widgets replace their DOM on every update)."""
+    page.wait_for_function(
+        """([sel, old]) => { const e = document.querySelector(sel);
+                             return !!e && e.textContent.trim() !== old; }""",
+        arg=[selector, old], timeout=timeout)
+    return text_of(page, selector)
+
+
+def number(text) -> float:
+    """A number as the page shows it (sliders write a minus sign as U+2212)."""
+    return float(str(text).replace("\u2212", "-"))
+
+
+def first_explorer_painted(page, artifacts, tag):
+    """The first explorer's canvas once it shows red, green and blue tripod pixels with WebGL;
+    returns ``(canvas, png)`` and saves ``{tag}-before.png`` and ``{tag}-page.png``."""
+    page.wait_for_selector(".mt-explorer", timeout=60_000)
+    canvas, has_gl = webgl_canvas(page, 0)
+    assert has_gl, "the 3D view's canvas has no WebGL context"
+    canvas.scroll_into_view_if_needed()
+    before, counts = wait_painted(canvas)
+    (artifacts / f"{tag}-before.png").write_bytes(before)
+    page.screenshot(path=str(artifacts / f"{tag}-page.png"))
+    assert counts["distinct"] > 8, counts
+    assert min(counts["red"], counts["green"], counts["blue"]) > 20, counts
+    return canvas, before
+
+
+def canvas_changed(page, canvas, before, artifacts, tag):
+    """After a drag: the canvas differs from ``before`` (saves ``{tag}-after.png``)."""
+    canvas.scroll_into_view_if_needed()
+    after, changed = wait_canvas_changes(canvas, before)
+    (artifacts / f"{tag}-after.png").write_bytes(after)
+    page.screenshot(path=str(artifacts / f"{tag}-page-after.png"))
+    assert changed > 30, f"the canvas did not change after the slider drag ({changed} pixels)"
+    assert_no_failure_text(page)
