@@ -186,7 +186,8 @@ class StepLab:
     Attributes
     ----------
     start, solution, check : callable
-        ``lab_start()``, ``lab_solution(student)`` and ``check_lab(lab, student)``.
+        ``lab_start()``, ``lab_solution(student)`` and ``check_lab(lab, student)``; see
+        :meth:`functions`.
     """
 
     def __init__(self, script, first_line, lines, param, joint, what, best, step_hint, notebook):
@@ -213,3 +214,27 @@ class StepLab:
         return with_solution(
             lambda lab: check_joint(lab, self.joint, self.what, perf, reach, best, self.step_hint),
             lab, self.solution(student), f"notebook {self.notebook}'s lab exercise")
+
+    def functions(self, module: str):
+        """``lab_start``, ``lab_solution`` and ``check_lab`` for lesson ``module`` (its
+        ``__name__``), the checker marked with its solution (:func:`~.answers.expects`)."""
+        from .answers import expects
+
+        def lab_start() -> str:
+            return self.start()
+
+        def lab_solution(student=None) -> str:
+            return self.solution(student)
+
+        def check_lab(lab, student=None):
+            return self.check(lab, student)
+
+        lab_start.__doc__ = f"What the lab starts with: the lesson's script before `{self.first_line}`."
+        lab_solution.__doc__ = (f"The lab's text with the {self.what} step written for ``student``'s "
+                                "performer (the teacher's solution).")
+        check_lab.__doc__ = (f"Lab exercise: a ScriptLab on ``student``'s calibration pose whose "
+                             f"``{self.joint}`` is on the true {self.what} joint (as close as the "
+                             "lesson's own script gets it).")
+        for f in (lab_start, lab_solution, check_lab):
+            f.__module__ = module
+        return lab_start, lab_solution, expects(lab_solution)(check_lab)

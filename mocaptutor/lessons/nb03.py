@@ -76,23 +76,7 @@ _LAB = StepLab(HIP_SCRIPT, "position rhips",
                "put rhips at the root with the root's frame, then move it along that "
                "frame's x by your performer's hip width.", "03")
 
-
-def lab_start() -> str:
-    """What the lab starts with: the root (the hip is the student's)."""
-    return _LAB.start()
-
-
-def lab_solution(student=None) -> str:
-    """The lab's text with the right hip's two lines
-    for ``student``'s performer (the teacher's solution)."""
-    return _LAB.solution(student)
-
-
-@expects(lab_solution)
-def check_lab(lab, student=None):
-    """Lab exercise: a ScriptLab on ``student``'s calibration pose whose ``rhips`` is on the true
-    hip joint (as close as the lesson's own script gets it)."""
-    return _LAB.check(lab, student)
+lab_start, lab_solution, check_lab = _LAB.functions(__name__)
 
 
 # --- exercise 2: the same point, another frame ------------------------------------------------

@@ -104,20 +104,4 @@ _LAB = StepLab(KNEE_SCRIPT, "position rknee",
                "start at the knee marker, give rknee a frame whose x is normal to the "
                "leg plane, and step along x to the joint.", "04")
 
-
-def lab_start() -> str:
-    """What the lab starts with: the root and the right hip (the knee is the student's)."""
-    return _LAB.start()
-
-
-def lab_solution(student=None) -> str:
-    """The lab's text with the pass-1 knee's three lines
-    for ``student``'s performer (the teacher's solution)."""
-    return _LAB.solution(student)
-
-
-@expects(lab_solution)
-def check_lab(lab, student=None):
-    """Lab exercise: a ScriptLab on ``student``'s calibration pose whose ``rknee`` is on the true
-    knee joint (as close as the lesson's own script gets it)."""
-    return _LAB.check(lab, student)
+lab_start, lab_solution, check_lab = _LAB.functions(__name__)

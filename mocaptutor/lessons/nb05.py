@@ -110,20 +110,4 @@ _LAB = StepLab(ANKLE_SCRIPT, "position rankle",
                "start at the ankle marker, give rankle a frame whose x is normal to the "
                "leg plane, and step along x to the joint.", "05")
 
-
-def lab_start() -> str:
-    """What the lab starts with: root, right hip and knee (the ankle is the student's)."""
-    return _LAB.start()
-
-
-def lab_solution(student=None) -> str:
-    """The lab's text with the pass-1 ankle's three lines
-    for ``student``'s performer (the teacher's solution)."""
-    return _LAB.solution(student)
-
-
-@expects(lab_solution)
-def check_lab(lab, student=None):
-    """Lab exercise: a ScriptLab on ``student``'s calibration pose whose ``rankle`` is on the true
-    ankle joint (as close as the lesson's own script gets it)."""
-    return _LAB.check(lab, student)
+lab_start, lab_solution, check_lab = _LAB.functions(__name__)

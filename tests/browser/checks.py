@@ -135,36 +135,11 @@ def wait_canvas_changes(canvas, before_png, timeout_s=20.0, least=30):
 def explorer_follows_slider(page, artifacts, tag, slider, joint, axis, index=0):
     """The explorer renders with WebGL and tripod colours; dragging ``slider`` changes the
     canvas and the shown angle of ``joint``. Screenshots go to ``artifacts``."""
-    page.wait_for_selector(".mt-explorer", timeout=60_000)
-    canvas, has_gl = webgl_canvas(page, index)
-    assert has_gl, "the 3D view's canvas has no WebGL context"
-    canvas.scroll_into_view_if_needed()
-    before, counts = wait_painted(canvas)
-    (artifacts / f"{tag}-before.png").write_bytes(before)
-    page.screenshot(path=str(artifacts / f"{tag}-page.png"))
-    assert counts["distinct"] > 8, counts
-    assert min(counts["red"], counts["green"], counts["blue"]) > 20, counts
-
+    canvas, before = first_explorer_painted(page, artifacts, tag, index)
     angle_before = angle_text(page, joint, axis)
     drag_slider(page, slider, index=index)
     wait_angle_changes(page, joint, axis, angle_before)
-
-    canvas.scroll_into_view_if_needed()
-    after, changed = wait_canvas_changes(canvas, before)
-    (artifacts / f"{tag}-after.png").write_bytes(after)
-    page.screenshot(path=str(artifacts / f"{tag}-page-after.png"))
-    assert changed > 30, f"the canvas did not change after the slider drag ({changed} pixels)"
-    assert_no_failure_text(page)
-
-
-def shot_until(canvas, ok, timeout_s=30.0, pause_s=0.4):
-    """Screenshot the canvas until ``ok(png)`` holds or the time is up; return the last one."""
-    deadline = time.monotonic() + timeout_s
-    while True:
-        shot = canvas.screenshot()
-        if ok(shot) or time.monotonic() > deadline:
-            return shot
-        time.sleep(pause_s)
+    canvas_changed(page, canvas, before, artifacts, tag)
 
 
 def text_of(page, selector):
@@ -188,11 +163,11 @@ def number(text) -> float:
     return float(str(text).replace("\u2212", "-"))
 
 
-def first_explorer_painted(page, artifacts, tag):
-    """The first explorer's canvas once it shows red, green and blue tripod pixels with WebGL;
-    returns ``(canvas, png)`` and saves ``{tag}-before.png`` and ``{tag}-page.png``."""
+def first_explorer_painted(page, artifacts, tag, index=0):
+    """The ``index``-th explorer's canvas once it shows red, green and blue tripod pixels with
+    WebGL; returns ``(canvas, png)`` and saves ``{tag}-before.png`` and ``{tag}-page.png``."""
     page.wait_for_selector(".mt-explorer", timeout=60_000)
-    canvas, has_gl = webgl_canvas(page, 0)
+    canvas, has_gl = webgl_canvas(page, index)
     assert has_gl, "the 3D view's canvas has no WebGL context"
     canvas.scroll_into_view_if_needed()
     before, counts = wait_painted(canvas)
