@@ -37,12 +37,19 @@ What is measured
    (copy, chord) and the primitives themselves are timed by calling
    :mod:`mocaptutor.frames` on arrays of the same shape. ``angles`` is
    :meth:`Result.angles` for every joint of the script.
+4. The PNG encoder of the angle plots: the slider of section 2 (``thigh``) with
+   :class:`mocaptutor.widgets.BandedPNG` (shipped) and with matplotlib's own
+   ways to make the PNG from the same rendered figure (Pillow, which
+   ``savefig`` uses, at its fastest level; ``matplotlib.image.imsave``;
+   ``Figure.savefig``, which also redraws the whole figure). The hand-written
+   encoder is kept only while these miss the plots goal.
 """
 from __future__ import annotations
 
 import argparse
 import contextlib
 import datetime as _dt
+import io
 import json
 import math
 import os
@@ -209,7 +216,7 @@ def _vector_child(n_frames: int, repeats: int) -> dict:
     result = mt.run(script, trial, trace=False)
     _, alloc_peak = tracemalloc.get_traced_memory()
     tracemalloc.stop()
-    kept = _unique_bytes(a for m in result._state.values() for a in (m.p, m.R, m.s))
+    kept = _unique_bytes(a for n in result.names for a in result.marker(n))
     return {"frames": n_frames, "times": times, "trial_bytes": trial_bytes, "alloc_peak": alloc_peak,
             "result_bytes": kept, "virtual_markers": n_virtual}
 
@@ -328,6 +335,63 @@ def slider(n_frames: int, changes: int, log=print) -> list:
     return rows
 
 
+def _png_pillow(fig):
+    from PIL import Image
+
+    out = io.BytesIO()
+    Image.fromarray(np.asarray(fig.canvas.buffer_rgba())[..., :3]).save(out, format="png", compress_level=1)
+    return out.getvalue()
+
+
+def _png_imsave(fig):
+    import matplotlib.image
+
+    out = io.BytesIO()
+    matplotlib.image.imsave(out, np.asarray(fig.canvas.buffer_rgba()), format="png")
+    return out.getvalue()
+
+
+def _png_savefig(fig):
+    out = io.BytesIO()
+    fig.savefig(out, format="png")
+    return out.getvalue()
+
+
+#: label -> how to make the plots' PNG from their figure (None: the shipped BandedPNG)
+PNG_ENCODERS = {"BandedPNG (shipped)": None, "Pillow, compress_level=1": _png_pillow,
+                "matplotlib.image.imsave": _png_imsave, "Figure.savefig (full redraw)": _png_savefig}
+
+
+def png_encoders(n_frames: int, changes: int, log=print) -> list:
+    """Plots latency of the ``thigh`` slider with each way of making the PNG (see section 4)."""
+    from mocaptutor.widgets import Explorer
+    from mocaptutor.widgets.plots import AnglePlots
+
+    perf = base_performance(n_frames)
+    script = load_script()
+    name, values = SLIDER_CASES[0]
+    shipped = AnglePlots._encode
+    rows = []
+    for label, encode in PNG_ENCODERS.items():
+        n = changes if encode is not _png_savefig else max(2, changes // 10)
+        log(f"  plots with {label}, {n} changes ...")
+        if encode is not None:
+            AnglePlots._encode = lambda self, encode=encode: encode(self.figure)
+        try:
+            ex = Explorer(script, perf.trial, truth=perf.truth)
+            for i in range(2):
+                ex.set_param(name, values[i % 2])
+            start = len(ex.history)
+            for i in range(n):
+                ex.set_param(name, values[i % 2])
+            plots = [1e3 * r["plots"] for r in ex.history[start:] if r["kind"] == "param"]
+        finally:
+            AnglePlots._encode = shipped
+        rows.append({"encoder": label, "frames": n_frames, "changes": n, "plots_median_ms": _median(plots),
+                     "plots_p95_ms": _p95(plots)})
+    return rows
+
+
 def _median(xs):
     return float(np.median(xs))
 
@@ -341,59 +405,54 @@ def _p95(xs):
 
 @contextlib.contextmanager
 def _command_timer(times: dict):
-    """Time every command of the vector runner (wraps ``runner._vector_command``)."""
+    """Time every command of the vector runner (wraps the blocks of ``runner.BLOCKS``)."""
     from mocaptutor import runner
 
-    inner = runner._vector_command
+    inner = dict(runner.BLOCKS)
 
-    def timed(script, trial, c, *args):
-        t0 = time.perf_counter()
-        try:
-            return inner(script, trial, c, *args)
-        finally:
-            times.setdefault(id(c), [c, 0.0])[1] += time.perf_counter() - t0
+    def timed(block):
+        def call(plan, markers):
+            t0 = time.perf_counter()
+            try:
+                return block(plan, markers)
+            finally:
+                times.setdefault(id(plan.command), [plan.command, 0.0])[1] += time.perf_counter() - t0
+        return call
 
-    runner._vector_command = timed
+    runner.BLOCKS.update({k: timed(b) for k, b in inner.items()})
     try:
         yield
     finally:
-        runner._vector_command = inner
+        runner.BLOCKS.update(inner)
 
 
 def _primitive_costs(F: int, repeats: int) -> dict:
     """Seconds of one call of each building block on F frames (as the runner calls them)."""
     from mocaptutor import frames as fr
-    from mocaptutor.singular import orient_basis
 
     rng = np.random.default_rng(0)
 
-    def pts():
-        return np.asfortranarray(rng.normal(size=(F, 3)) * 10.0)
+    def marker(R=None):
+        p = np.asfortranarray(rng.normal(size=(F, 3)) * 10.0)
+        return fr.Marker(p, fr.identity(F) if R is None else R, np.zeros(F, bool))
 
-    p1, p2, p3 = pts(), pts(), pts()
-    e1, e2, _ = orient_basis(p1, p2, p3)
-    R = fr.frame_from_axes(e1, fr.parse_axis("y-"), e2, fr.parse_axis("z+"))
+    m1, m2, m3 = marker(), marker(), marker()
     y_minus, z_plus, x_plus = fr.parse_axis("y-"), fr.parse_axis("z+"), fr.parse_axis("x+")
+    R = fr.orient(m1, m2, y_minus, m3, z_plus)[0].orientation
+    m1, m2 = m1._replace(orientation=R), m2._replace(orientation=R)
     calls = {
-        "position": lambda: fr.position(p2, R, p3, 0.5),
-        "move": lambda: fr.move(p1, R, (1.0, -2.0, 0.5)),
-        "orient": lambda: _orient(orient_basis(p1, p2, p3, tol=0.01), y_minus, z_plus),
-        "rotate": lambda: fr.rotate(R, x_plus, 45.0),
-        "copy": lambda: fr.copy(p2, R),
-        "chord": lambda: fr.chord(p1, p2, p3, 1.5),
+        "position": lambda: fr.position(m2, m3, 0.5),
+        "move": lambda: fr.move(m1, (1.0, -2.0, 0.5)),
+        "orient": lambda: fr.orient(m1, m2, y_minus, m3, z_plus, tol=0.01),
+        "rotate": lambda: fr.rotate(m1, x_plus, 45.0),
+        "copy": lambda: fr.copy(m2),
+        "chord": lambda: fr.chord(m1, m2, m3, 1.5),
     }
     out = {}
     for k, fn in calls.items():
         fn()
         out[k] = min(_timed(fn) for _ in range(repeats))
     return out
-
-
-def _orient(basis, a1, a2):
-    from mocaptutor import frames as fr
-
-    e1, e2, _ = basis
-    return fr.frame_from_axes(e1, a1, e2, a2)
 
 
 def command_costs(n_frames: int, repeats: int = 5, log=print) -> dict:
@@ -492,6 +551,10 @@ def goals(res) -> list:
             f"{r['run_scene_p95_ms']:.1f} ms", r["run_scene_p95_ms"] <= GOAL_SLIDER_P95_MS)
         add(f"slider {r['param']}: plots median <= {GOAL_PLOTS_MEDIAN_MS:g} ms",
             f"{r['plots_median_ms']:.1f} ms", r["plots_median_ms"] <= GOAL_PLOTS_MEDIAN_MS)
+    for r in res.get("png") or ():
+        ok = r["plots_median_ms"] <= GOAL_PLOTS_MEDIAN_MS if r["frames"] == 2000 else None
+        add(f"plots median <= {GOAL_PLOTS_MEDIAN_MS:g} ms with {r['encoder']}",
+            f"{r['plots_median_ms']:.1f} ms" + ("" if ok is not None else f" on {r['frames']:,} frames"), ok)
     return out
 
 
@@ -515,6 +578,9 @@ TABLES = {
     "commands": ("3. Cost of each command type, scaled to 1M frames", [
         ("kind", "command", "{}"), ("count", "in script", "{}"), ("script_s_per_M", "s per 1M (script)", "{:.3f}"),
         ("share", "share of run", "{:.0%}"), ("call_ms_per_M", "ms per call per 1M", "{:.1f}")]),
+    "png": ("4. PNG of the angle plots (thigh slider)", [
+        ("encoder", "encoder", "{}"), ("frames", "frames", "{:,}"), ("changes", "changes", "{}"),
+        ("plots_median_ms", "plots median ms", "{:.1f}"), ("plots_p95_ms", "plots p95 ms", "{:.1f}")]),
     "goals": ("Goals", [("goal", "goal", "{}"), ("figure", "figure", "{}"), ("status", "", "{}")]),
 }
 
@@ -568,6 +634,8 @@ def report(res, markdown=False) -> str:
                 "slowest commands: " + "; ".join(f"line {ln} `{t}` {s * 1e6 / c['frames']:.3f} s/1M"
                                                  for s, t, ln in c["slowest"]))
         parts.append(note)
+    if res.get("png"):
+        parts.append(table("png", res["png"], markdown))
     parts.append(table("goals", res["goals"], markdown))
     return "\n\n".join(parts) + "\n"
 
@@ -613,7 +681,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--slider-frames", type=int, help="frames of the slider trial (default 2000)")
     p.add_argument("--changes", type=int, help="slider changes per parameter (default 50)")
     p.add_argument("--command-frames", type=int, help="frames for the per-command timing (default 100000)")
-    p.add_argument("--skip", default="", help="comma-separated sections to leave out: throughput,frame,slider,commands")
+    p.add_argument("--skip", default="", help="comma-separated sections to leave out: throughput,frame,slider,commands,png")
     p.add_argument("--markdown", action="store_true", help="print Markdown tables")
     p.add_argument("--json", metavar="PATH", help="also write the figures as JSON")
     p.add_argument("--write-results", action="store_true", help="write benchmarks/RESULTS.md")
@@ -635,6 +703,7 @@ def collect(args, log=print) -> dict:
     res["frame_engine"] = [] if "frame" in skip else frame_engine(frame_sizes, res["throughput"], log)
     res["slider"] = [] if "slider" in skip else slider(slider_frames, changes, log)
     res["commands"] = None if "commands" in skip else command_costs(command_frames, log=log)
+    res["png"] = [] if "png" in skip else png_encoders(slider_frames, changes, log)
     res["machine"]["load_after"] = load_average()
     res["goals"] = goals(res)
     return res

@@ -11,24 +11,14 @@ import numpy as np
 from ..runner import run
 from ..script import parse_script
 from ..synth import perform
-from . import correct, hint, wrong
+from . import checker, correct, hint, notebook_script, number, wrong
 from .answers import expects
 
 __all__ = ["ROOT_SCRIPT", "calibration", "run_on_calibration", "check_tilt",
            "check_untilted_angle", "best_tilt", "untilted_angle"]
 
-#: The root, section 13.5.2, with its one parameter named.
-ROOT_SCRIPT = """\
-units in
-param root_tilt 45        # LBAK sits above the back direction (13.5.2)
-
-pass 1
-position root RHIP LHIP .5
-orient root RHIP x+ LBAK z+
-rotate root x+ root_tilt
-
-joint root
-"""
+#: The script, as notebook 02_the_root shows it (the one copy).
+ROOT_SCRIPT = notebook_script("02_the_root")
 
 
 def calibration(student=None):
@@ -47,14 +37,6 @@ def run_on_calibration(script_text: str, student=None, **params):
     return run(parse_script(script_text, source="<lesson>"), calibration(student).trial, params=params)
 
 
-def _number(value):
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        return None
-    return v if np.isfinite(v) else None
-
-
 def _root_x_angle(tilt: float, student=None) -> float:
     """Mean X angle (the middle of ZXY) of the root in the calibration pose, degrees."""
     return float(np.nanmean(run_on_calibration(ROOT_SCRIPT, student, root_tilt=tilt).angles("root")[:, 1]))
@@ -68,14 +50,11 @@ def best_tilt(student=None) -> float:
 
 
 @expects(best_tilt, tol=0.5)
-def check_tilt(value, student=None):
+@checker(number, "in the calibration pose the performer stands like the skeleton's rest pose, "
+         "so every root angle should be 0: move the slider until X reads 0.",
+         "{answer} is not a number of degrees.")
+def check_tilt(v, student=None):
     """Exercise 1: the ``root_tilt`` that makes the root's angles zero in the calibration pose."""
-    if value is None:
-        return hint("in the calibration pose the performer stands like the skeleton's rest pose, "
-                    "so every root angle should be 0: move the slider until X reads 0.")
-    v = _number(value)
-    if v is None:
-        return wrong(f"{value!r} is not a number of degrees.")
     x = _root_x_angle(v, student)
     if abs(x) < 0.5:
         return correct(f"root_tilt = {v:g} puts the root's X angle at {round(x, 2) + 0.0:.2f} degrees: "
@@ -90,14 +69,11 @@ def untilted_angle(student=None) -> float:
 
 
 @expects(untilted_angle, tol=1.0)
-def check_untilted_angle(value, student=None):
+@checker(number, "run the script with params={'root_tilt': 0} (or drag the slider to 0) "
+         "and read the root's X angle; think about its sign too.",
+         "{answer} is not a number of degrees.")
+def check_untilted_angle(v, student=None):
     """Exercise 2: the root's X angle (degrees) in the calibration pose when ``root_tilt`` is 0."""
-    if value is None:
-        return hint("run the script with params={'root_tilt': 0} (or drag the slider to 0) "
-                    "and read the root's X angle; think about its sign too.")
-    v = _number(value)
-    if v is None:
-        return wrong(f"{value!r} is not a number of degrees.")
     x = untilted_angle(student)
     if abs(v - x) < 1.0:
         return correct(f"about {x:.0f} degrees: without the rotate, z aims at LBAK (up and back) "

@@ -5,39 +5,16 @@ import numpy as np
 
 from .. import errors
 from .nb02 import calibration, run_on_calibration
-from . import best_offset, check_offset, correct, hint, joint_error, wrong, OFFSET_TOL
+from . import (as_text, best_offset, check_offset, checker, correct, hint, joint_error,
+               notebook_script, wrong, OFFSET_TOL)
 from .answers import expects
 from .labwork import StepLab
 
 __all__ = ["ANKLE_SCRIPT", "calibration", "ankle_error", "check_ankle_shift", "check_ankle_axis", "LEFT_ANKLE_SCRIPT",
            "best_ankle_shift", "best_left_ankle_shift", "check_left_ankle_shift"]
 
-#: The first pass of the chapter's right leg (13.5.2), every number named.
-ANKLE_SCRIPT = """\
-units in
-param root_tilt 45
-param hip_width 6
-param knee_shift -2
-param ankle_shift -2      # the ankle joint from RANK along the ankle's x (13.5.2)
-
-pass 1
-position root RHIP LHIP .5
-orient root RHIP x+ LBAK z+
-rotate root x+ root_tilt
-position rhips root RHIP 0
-move rhips hip_width 0 0
-position rknee RKNE RANK 0
-orient rknee RANK Y- RHIP Z+
-move rknee knee_shift 0 0
-position rankle RANK RKNE 0
-orient rankle RKNE Y+ RHIP Z+
-move rankle ankle_shift 0 0
-
-joint root
-joint rhips root
-joint rknee rhips
-joint rankle rknee
-"""
+#: The script, as notebook 05_the_ankle shows it (the one copy).
+ANKLE_SCRIPT = notebook_script("05_the_ankle")
 
 
 def ankle_error(result, truth) -> np.ndarray:
@@ -84,12 +61,11 @@ def check_left_ankle_shift(value, student=None):
                         "outwards?) before you choose the sign.", student)
 
 
+@checker(as_text, "answer with an axis token as a string; from the ankle, where is RKNE?",
+         "answer with an axis token as a string, e.g. 'x+'.")
 def check_ankle_axis(token):
-    """Former exercise 2 (the script above it shows the token): the token in ``orient rankle RKNE ?? RHIP Z+`` that gives rankle rknee's frame."""
-    if token is None:
-        return hint("answer with an axis token as a string; from the ankle, where is RKNE?")
-    if not isinstance(token, str):
-        return wrong("answer with an axis token as a string, e.g. 'x+'.")
+    """Former exercise 2 (the script above it shows the token): the token in
+    ``orient rankle RKNE ?? RHIP Z+`` that gives rankle rknee's frame."""
     text = ANKLE_SCRIPT.replace("orient rankle RKNE Y+ RHIP Z+", f"orient rankle RKNE {token.strip()} RHIP Z+")
     try:
         r = run_on_calibration(text)

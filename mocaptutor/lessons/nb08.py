@@ -5,7 +5,7 @@ from functools import lru_cache
 import numpy as np
 
 from ..paths import script_path
-from . import correct, hint, wrong
+from . import as_text, checker, correct, hint, wrong
 from .answers import expects
 
 
@@ -43,14 +43,12 @@ EXTRINSIC = "zyx"
 
 
 @expects(lambda: EXTRINSIC[::-1].upper())
+@checker(as_text, f"compare matrix_from_euler('{EXTRINSIC}', [a, b, c]) with "
+         "matrix_from_euler(S, [c, b, a]) for a few upper-case S, or use the rule the "
+         "notebook shows for ZXY.",
+         "give the sequence as a string of three letters, e.g. 'YZX'.")
 def check_intrinsic(answer):
     """Exercise 1: the intrinsic sequence equal to extrinsic :data:`EXTRINSIC` with the angles reversed."""
-    if answer is None:
-        return hint(f"compare matrix_from_euler('{EXTRINSIC}', [a, b, c]) with "
-                    "matrix_from_euler(S, [c, b, a]) for a few upper-case S, or use the rule the "
-                    "notebook shows for ZXY.")
-    if not isinstance(answer, str):
-        return wrong("give the sequence as a string of three letters, e.g. 'XYZ'.")
     from mocaptutor.angles import SEQUENCES, matrix_from_euler
 
     if answer not in SEQUENCES:

@@ -4,8 +4,10 @@ from __future__ import annotations
 from functools import lru_cache
 import numpy as np
 
+from ..angles import angle_difference
+
 from ..paths import script_path
-from . import correct, hint, wrong
+from . import as_dict, checker, correct, hint, wrong
 from .answers import expects
 
 #: The parameters the notebook starts off (none is right for any student's performer).
@@ -87,13 +89,11 @@ def best_params(student=None) -> dict:
 
 @expects(best_params, tol={"root_tilt": 0.3, "knee_offset": 0.03, "ankle_offset": 0.03,
                            "hip_width": 0.03})
+@checker(as_dict, "drag the sliders until the solid lines sit on the dashed ones, then copy "
+         "them: answer = {k: ex.params[k] for k in lesson.START}.",
+         "give a dict, e.g. {'root_tilt': 40, 'knee_offset': 2.5, ...}.")
 def check_params(answer, student=None):
     """Exercise 1: values of the four started-off parameters that make the pose read its angles."""
-    if answer is None:
-        return hint("drag the sliders until the solid lines sit on the dashed ones, then copy "
-                    "them: answer = {k: ex.params[k] for k in lesson.START}.")
-    if not isinstance(answer, dict):
-        return wrong("give a dict, e.g. {'root_tilt': 40, 'knee_offset': 2.5, ...}.")
     missing = [k for k in START if k not in answer]
     if missing:
         return wrong(f"give a value for {', '.join(missing)} too.")
