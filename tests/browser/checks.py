@@ -142,6 +142,16 @@ def explorer_follows_slider(page, artifacts, tag, slider, joint, axis, index=0):
     canvas_changed(page, canvas, before, artifacts, tag)
 
 
+def shot_until(canvas, ok, timeout_s=30.0, pause_s=0.4):
+    """Screenshot the canvas until ``ok(png)`` holds or the time is up; return the last one."""
+    deadline = time.monotonic() + timeout_s
+    while True:
+        shot = canvas.screenshot()
+        if ok(shot) or time.monotonic() > deadline:
+            return shot
+        time.sleep(pause_s)
+
+
 def text_of(page, selector):
     """The text of the first element matching ``selector`` (None when there is none)."""
     return page.evaluate("s => { const e = document.querySelector(s); "

@@ -98,7 +98,7 @@ def test_nb02_renders_and_the_tilt_slider_moves_it(lab_page, lab_server, artifac
     assert _rgb_ok(counts), f"no red, green and blue tripod pixels in the canvas: {counts}"
 
     # the angle shown for the root's X, and the slider's value, before the drag
-    page.locator(ANGLE).wait_for(timeout=30_000)
+    page.locator(ANGLE).first.wait_for(timeout=30_000)   # the walk's explorer (the first of two)
     angle_before = _readout(page, ANGLE)
     value_before = _slider_value(page, PARAM)
     assert angle_before and value_before, (angle_before, value_before)
