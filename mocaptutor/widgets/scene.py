@@ -159,7 +159,7 @@ class Scene:
     tripod_size : float, optional
         Axis length in data units. Default: a share of the view, so that tripods look
         alike whether the view shows a whole body (12 % of its size), one joint close up
-        (13 % of the body, at half the distance) or a few tripods on their own (35 % of
+        (8.5 % of the body, at half the distance) or a few tripods on their own (35 % of
         their spread, and the camera frames them axes included).
     labels : {"auto", "all", "virtual", "real", None} or list of str
         Which markers get a text label. ``"auto"`` labels all of them when
@@ -226,7 +226,7 @@ class Scene:
         elif markerless:
             self.tripod_size = 0.35 * self.size
         else:
-            self.tripod_size = (0.13 if self.focus else 0.117) * self.size
+            self.tripod_size = (0.085 if self.focus else 0.117) * self.size
         if markerless:       # only tripods: frame them, axes included
             self.distance = 1.25 * (self.size + 2.0 * self.tripod_size)
         else:
