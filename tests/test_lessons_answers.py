@@ -32,6 +32,13 @@ _IMPORT = re.compile(r"from mocaptutor\.lessons import ([\w ,]+)")
 _STUDENT = re.compile(r"^STUDENT\s*=\s*(\d+)", re.M)
 
 
+@pytest.fixture(autouse=True)
+def _as_a_student(monkeypatch):
+    """The checkers as a student meets them: notebooks/conftest.py asks nbval's runs (and so
+    this process) to fill in the lab solutions, which would turn a hint into a verdict."""
+    monkeypatch.delenv("MOCAPTUTOR_SOLUTIONS", raising=False)
+
+
 def numbers_in(text: str) -> list:
     """Every decimal number written in ``text``."""
     return [float(m.group().replace("−", "-")) for m in _NUMBER.finditer(text)]
@@ -155,7 +162,8 @@ def test_no_answer_appears_above_its_checker(path):
             for k in range(i):
                 for hit in _giveaways(checker, student, _text(cells[k])):
                     problems.append(f"cell {k} shows {hit!r}, the answer of {name} (cell {i})")
-    assert checked, "no checker call found"
+    # a notebook without exercises (13, beside the processor) has nothing to give away
+    assert checked or not (_CHECK.search("\n".join(sources)) or _STEP_CHECK.search("\n".join(sources)))
     assert not problems, "\n".join(problems)
 
 
@@ -208,6 +216,8 @@ def test_every_notebook_is_covered():
     names = {p.stem[:2] for p in PATHS}
     assert {f"{n:02d}" for n in range(13)} <= names
     for p in PATHS:
+        if p.stem[:2] not in {f"{n:02d}" for n in range(13)}:
+            continue                    # later notebooks (13) may have no checked exercises
         nb = json.loads(p.read_text())
         src = "".join("".join(c["source"]) for c in nb["cells"])
         assert _CHECK.search(src) or _STEP_CHECK.search(src), p.name
