@@ -10,8 +10,7 @@ import numpy as np
 
 from ..runner import run
 from ..script import parse_script
-from ..synth import perform
-from . import checker, correct, hint, notebook_script, number, wrong
+from . import checker, correct, notebook_script, number, wrong
 from .answers import expects
 
 __all__ = ["ROOT_SCRIPT", "calibration", "run_on_calibration", "check_tilt",

@@ -12,7 +12,8 @@ from ..runner import run
 from ..script import parse_script
 
 from .nb02 import calibration, run_on_calibration
-from . import best_offset, check_offset, correct, hint, joint_error, notebook_script, wrong, OFFSET_TOL
+from . import (best_offset, check_offset, checker, correct, hint, joint_error, notebook_script,
+               number, wrong, OFFSET_TOL)
 from .answers import expects
 from .labwork import StepLab
 
@@ -84,17 +85,11 @@ def swapped_error() -> float:
 
 
 @expects(swapped_error, tol=0.01)
-def check_swapped(value):
+@checker(number, "replace the line in the script text (text.replace(...)), run it on the walk, "
+         "and average nb03.hip_error over the frames.",
+         "{answer} is not a length in inches.")
+def check_swapped(v):
     """Exercise 2: the mean distance from the true hip over the walk with the swapped line."""
-    if value is None:
-        return hint("replace the line in the script text (text.replace(...)), run it on the walk, "
-                    "and average nb03.hip_error over the frames.")
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        return wrong(f"{value!r} is not a length in inches.")
-    if not np.isfinite(v):
-        return wrong("give a finite length.")
     want = swapped_error()
     if abs(v - want) <= 0.01:
         return correct("the point is the same, but RHIP is a real marker with no frame of its own "

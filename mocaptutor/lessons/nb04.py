@@ -12,7 +12,7 @@ import numpy as np
 
 from .nb02 import calibration, run_on_calibration
 from .nb00 import axis_vector
-from . import best_offset, check_offset, checker, correct, hint, joint_error, notebook_script, wrong, OFFSET_TOL
+from . import best_offset, check_offset, checker, correct, joint_error, notebook_script, wrong, OFFSET_TOL
 from .answers import expects
 from .labwork import StepLab
 

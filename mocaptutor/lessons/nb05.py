@@ -5,7 +5,7 @@ import numpy as np
 
 from .. import errors
 from .nb02 import calibration, run_on_calibration
-from . import (as_text, best_offset, check_offset, checker, correct, hint, joint_error,
+from . import (as_text, best_offset, check_offset, checker, correct, joint_error,
                notebook_script, wrong, OFFSET_TOL)
 from .answers import expects
 from .labwork import StepLab

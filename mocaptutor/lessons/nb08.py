@@ -5,7 +5,7 @@ from functools import lru_cache
 import numpy as np
 
 from ..paths import script_path
-from . import as_text, checker, correct, hint, wrong
+from . import as_text, checker, correct, hint, number, wrong
 from .answers import expects
 
 
@@ -98,16 +98,12 @@ def check_lock(answer):
 
 
 @expects(locked_first_angle, tol=0.5)
-def check_locked_angle(answer):
+@checker(number, "write Rz(a) Rx(90) Ry(c) out, or use the identity in the notebook: with the "
+         "middle angle at +90 degrees, which combination of a and c survives?",
+         "{answer} is not a number of degrees.")
+def check_locked_angle(v):
     """Exercise 2: the first angle that ``euler_from_matrix`` gives back for ZXY :data:`LOCKED`,
     worked out from the matrices (the library sets the third angle to zero in gimbal lock)."""
-    if answer is None:
-        return hint("write Rz(a) Rx(90) Ry(c) out, or use the identity in the notebook: with the "
-                    "middle angle at +90 degrees, which combination of a and c survives?")
-    try:
-        v = float(answer)
-    except (TypeError, ValueError):
-        return wrong(f"{answer!r} is not a number of degrees.")
     want = locked_first_angle()
     if abs(v - want) <= 0.5:
         return correct("with x at +90 degrees only the sum of the first and third turns is "

@@ -103,40 +103,32 @@ def ankle_drop(legs=None) -> float:
     return float(np.nanmin(w.truth.position("rankle")[:, 1]) - np.nanmin(r.position("rankle")[:, 1]))
 
 
+def _drop_verdict(v, want, tol, extra):
+    """The verdict on an answer ``v`` to "how much lower is the ankle's lowest point"."""
+    if abs(v - want) <= tol:
+        return correct(f"about {want:.2f} in: {extra} goes straight into the floor, because "
+                       "nothing in the method pulls the foot back to where its markers are.")
+    if abs(v + want) <= tol:
+        return wrong("right size, wrong sign: the question asks how much *lower* it is.")
+    return wrong("not quite: take the truth's lowest ankle height minus the processed one.")
+
+
 @checker(number, "run with params=lesson.LONG_LEGS and compare the lowest y of rankle with the "
          "truth's.",
          "{answer} is not a length.")
 def check_ankle_drop(v):
     """Former exercise 2 (the notebook's plot shows its answer): how many inches lower the
     ankle's lowest point is with both leg bones 1 in long."""
-    want = ankle_drop()
-    if abs(v - want) <= 0.1:
-        return correct(f"about {want:.2f} in: the two extra inches go straight into the floor, because "
-                       "nothing in the method pulls the foot back to where its markers are.")
-    if abs(v + want) <= 0.1:
-        return wrong("right size, wrong sign: the question asks how much *lower* it is.")
-    return wrong("not quite: take the truth's lowest ankle height minus the processed one.")
+    return _drop_verdict(v, ankle_drop(), 0.1, "the two extra inches")
 
 
 @expects(lambda: ankle_drop(EXERCISE_LEGS), tol=0.05)
-def check_drop(answer):
+@checker(number, "run with params=lesson.EXERCISE_LEGS and compare the lowest y of rankle with "
+         "the truth's lowest.",
+         "{answer} is not a length.")
+def check_drop(v):
     """Exercise 2: how many inches lower the ankle's lowest point is with :data:`EXERCISE_LEGS`."""
-    if answer is None:
-        return hint("run with params=lesson.EXERCISE_LEGS and compare the lowest y of rankle with "
-                    "the truth's lowest.")
-    try:
-        v = float(answer)
-    except (TypeError, ValueError):
-        return wrong(f"{answer!r} is not a length.")
-    if not np.isfinite(v):
-        return wrong("give a finite length.")
-    want = ankle_drop(EXERCISE_LEGS)
-    if abs(v - want) <= 0.05:
-        return correct(f"about {want:.2f} in: the extra length of both bones goes into the floor, "
-                       "because nothing in the method pulls the foot back to its markers.")
-    if abs(v + want) <= 0.05:
-        return wrong("right size, wrong sign: the question asks how much *lower* it is.")
-    return wrong("not quite: take the truth's lowest ankle height minus the processed one.")
+    return _drop_verdict(v, ankle_drop(EXERCISE_LEGS), 0.05, "the extra length of both bones")
 
 
 def walk_with_gaps(gaps: dict):
