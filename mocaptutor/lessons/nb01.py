@@ -13,6 +13,7 @@ from ..runner import run
 from ..script import parse_script
 from ..trial import Trial
 from . import as_text, checker, correct, hint, wrong
+from .answers import expects
 
 __all__ = ["tiny_trial", "check_third", "check_orientation_source"]
 
@@ -30,6 +31,7 @@ def _run(text: str):
     return run(parse_script("units in\n" + text, source="<answer>"), tiny_trial())
 
 
+@expects(lambda: "position third A B (1/3)")
 @checker(as_text, "use `position` with a portion: `position NEW FROM TO PORTION` "
          "(a portion may be an expression in parentheses).",
          "answer with the command as a string, e.g. \"position ...\".")
@@ -49,6 +51,7 @@ def check_third(command):
                  "A is at the origin and B 4 in along +X.")
 
 
+@expects(lambda: "C", choice=True)
 def check_orientation_source(answer):
     """Exercise 2: after ``position q C m 0.5``, whose orientation does q have? (a marker name)"""
     if answer is None:

@@ -7,6 +7,7 @@ import numpy as np
 from ..angles import angle_difference
 from ..paths import script_path
 from . import checker, correct, number, wrong
+from .answers import expects
 
 #: The chapter's knee line of pass 2, and the same line with the sign of Z the first pass uses.
 PASS2_KNEE = "orient rknee rankle Y- rhips Z-"
@@ -40,13 +41,19 @@ def with_zplus(script):
                            source=f"{script.source} (knee Z+)")
 
 
+def knee_y() -> float:
+    """The median over frames of the knee's y angle (ZXY, third) after the chapter's pass 2, degrees."""
+    import mocaptutor as mt
+
+    return float(np.median(mt.run(chapter_script(), walk().trial).angles("rknee")[:, 2]))
+
+
+@expects(knee_y, tol=5.0, reveals=lambda: [(knee_y() - 360.0 * np.sign(knee_y()), 5.0)])
 @checker(number, "read result.angles('rknee')[:, 2] (ZXY: the third number is about y).",
          "{answer} is not a number of degrees.")
 def check_knee_y(v):
     """Exercise 1: the knee's y angle (degrees) after pass 2 of the chapter's script."""
-    import mocaptutor as mt
-
-    y = float(np.median(mt.run(chapter_script(), walk().trial).angles("rknee")[:, 2]))
+    y = knee_y()
     if abs(angle_difference(v, y)) < 5.0:
         return correct(f"about {y:.0f} degrees: Z- instead of Z+ turns the knee frame half a turn "
                        "about its own y axis, a difference of convention, not of motion.")
@@ -61,6 +68,7 @@ def pass1_range(joint="lknee") -> float:
     return float(np.nanmax(d) - np.nanmin(d))
 
 
+@expects(lambda: pass1_range("lknee"), tol=0.02)
 @checker(number, "run pass 1 only (passes='1') and look at bone_lengths()['lknee']: "
          "its largest minus its smallest value.",
          "{answer} is not a length.")
