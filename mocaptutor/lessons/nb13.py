@@ -8,6 +8,7 @@ import numpy as np
 
 from ..paths import real_path, script_path, synthetic_path
 from . import as_text, checker, correct, hint, number, wrong
+from .answers import expects
 
 #: Joints in the comparison tables.
 JOINTS = ["root", "rhips", "rknee", "rankle", "lhips", "lknee", "lankle", "spine", "rshoulder"]
@@ -159,8 +160,15 @@ def knee_slide(fit, side: str, amc) -> tuple:
 
 # --------------------------------------------------------------------------- exercises
 
+def worst_marker(fit=None) -> str:
+    """The marker with the largest mean residual in the fit of :func:`misplaced`."""
+    fit = fit or _misplaced_fit()
+    return fit.markers[int(np.argmax(np.nanmean(fit.marker_residuals, axis=0)))]
+
+
+@expects(worst_marker, choice=True)
 def check_worst_marker(answer, fit=None):
-    """Exercise 1: which marker does the fit of the misplaced-knee walk fit worst?
+    """Exercise 2: which marker does the fit of the misplaced-knee walk fit worst?
 
     ``fit``: the notebook's fit of :func:`misplaced` (made here when not given).
     """
@@ -172,7 +180,7 @@ def check_worst_marker(answer, fit=None):
         return wrong(f"{answer!r} is not a marker name.")
     fit = fit or _misplaced_fit()
     res = np.nanmean(fit.marker_residuals, axis=0)
-    want = fit.markers[int(np.argmax(res))]
+    want = worst_marker(fit)
     if name.strip().upper() == want:
         return correct(f"{want}: the fit cannot place it and says so ({res.max() * 25.4:.0f} mm on average); "
                        "the processor builds the knee from it and has no way to notice.")
@@ -195,11 +203,12 @@ def _two_counts(answer):
     return (int(a), int(b)) if a is not None and b is not None and a == int(a) and b == int(b) else None
 
 
+@expects(lambda: straight_leg_undefined(), reveals=lambda: [(straight_leg_undefined()[0], 0.5)])
 @checker(_two_counts, "count the frames where np.isnan(result.angles('rknee')).any(axis=1), for the "
          "flag-policy run and for the fit; answer a pair (processor, fit).",
          "{answer} is not two whole numbers, e.g. (12, 3).")
 def check_undefined_frames(pair):
-    """Exercise 2: (processor, fit) frames of the straight-leg trial with no right-knee angle."""
+    """Exercise 1: (processor, fit) frames of the straight-leg trial with no right-knee angle."""
     want = straight_leg_undefined()
     if pair == want:
         return correct(f"{want[0]} and {want[1]}: a straight leg is a pose like any other for the fit.")
