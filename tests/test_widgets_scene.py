@@ -106,3 +106,75 @@ def test_z_up_data_is_turned_for_display_only():
     np.testing.assert_allclose(R[:, 2], [0, 1, 0], atol=1e-12)   # the lab's z axis is up
     assert np.isclose(np.linalg.det(R), 1.0)
     assert d.to_display("y") is d
+
+
+def test_focus_aims_the_camera_at_that_marker_from_closer_up():
+    wide = Scene(_data())
+    sc = Scene(_data(), focus="knee")
+    np.testing.assert_allclose(sc.controls.target, _data().positions["knee"][0], atol=1e-6)
+    d = np.linalg.norm(np.subtract(sc.camera.position, sc.controls.target))
+    assert d == pytest.approx(sc.distance) and sc.distance < wide.distance
+    with pytest.raises(KeyError, match="focus 'nose'"):
+        Scene(_data(), focus="nose")
+
+
+def test_tripods_scale_with_the_view():
+    wide, close = Scene(_data()), Scene(_data(), focus="knee")
+    # a body: tripods a steady share of the view, larger on screen when the camera comes closer
+    assert 0.04 < wide.tripod_size / wide.distance < 0.06
+    assert 0.06 < close.tripod_size / close.distance < 0.12
+    # tripods on their own (no captured markers): large against their spread, all in view
+    t = np.zeros((2, 3))
+    alone = MotionData(positions={"a": t - [1.5, 0, 0], "b": t + [1.5, 0, 0]})
+    sc = Scene(alone)
+    assert sc.tripod_size >= 0.3 * 3.0
+    assert sc.distance * np.tan(np.radians(20)) > 0.5 * (3.0 + 2 * sc.tripod_size) * 0.9
+    assert Scene(_data(), tripod_size=3.0).tripod_size == 3.0
+
+
+def test_named_labels_show_the_others_on_hover_or_toggle():
+    sc = Scene(_data(), labels=["knee"])
+    assert set(sc.label_sprites) == {"A", "B", "root", "knee"}      # every name exists ...
+    assert sc.label_sprites["knee"].visible
+    assert not sc.label_sprites["A"].visible and not sc.label_sprites["root"].visible
+    assert sc.picker is not None                                    # ... the others on hover
+    sc.picker.index = 0                                             # the mouse is over A
+    assert sc.label_sprites["A"].visible and not sc.label_sprites["B"].visible
+    sc.picker.index = None
+    assert not sc.label_sprites["A"].visible
+    sc.show_all_labels()
+    assert all(s.visible for s in sc.label_sprites.values())
+    sc.show_all_labels(False)
+    assert not sc.label_sprites["B"].visible and sc.label_sprites["knee"].visible
+
+
+def test_a_plane_is_a_translucent_triangle_that_follows_the_frame():
+    d = _data()
+    sc = Scene(d, planes=[("A", "B", "knee")])
+    assert sc.planes.visible and sc.planes.material.transparent
+    assert 0 < sc.planes.material.opacity < 1
+    for f in (0, 3):
+        sc.set_frame(f)
+        np.testing.assert_allclose(sc.buffers()["planes"],
+                                   [d.real["A"][f], d.real["B"][f], d.positions["knee"][f]],
+                                   rtol=1e-6)
+    with pytest.raises(KeyError):
+        Scene(d, planes=[("A", "B", "Q")])
+    assert not Scene(d).planes.visible
+
+
+def test_the_right_view_looks_from_the_performers_own_right():
+    d = _data()
+    d.orientations["root"] = np.broadcast_to(np.eye(3), (5, 3, 3)).copy()
+    v = Scene._view_direction(d, "right", 0)
+    assert v[0] > 0.8 and v[1] > 0 and abs(np.linalg.norm(v) - 1) < 1e-12
+    # a performer facing +X (its right is +Z in the chapter's axes): the camera goes to +Z
+    turn = np.array([[0.0, 0, -1], [0, 1, 0], [1, 0, 0]])   # columns: x -> +Z, z -> -X
+    d.orientations["root"] = np.broadcast_to(turn, (5, 3, 3)).copy()
+    v = Scene._view_direction(d, "right", 0)
+    assert v[2] > 0.8 and v[0] > 0.2
+    with pytest.raises(ValueError):
+        Scene._view_direction(d, "left", 0)
+    sc = Scene(d, focus="knee", view="right")
+    off = np.subtract(sc.camera.position, sc.controls.target)
+    assert off[2] > 0.8 * np.linalg.norm(off)

@@ -13,6 +13,7 @@ import numpy as np
 from .. import frames
 from ..widgets.data import MotionData
 from . import checker, correct, wrong
+from .answers import expects
 
 __all__ = ["lab_tripod", "turning_tripod", "truth_data", "axis_vector", "check_forward",
            "check_turn"]
@@ -77,6 +78,7 @@ def _token(v) -> str:
     return "xyz"[i] + ("+" if v[i] > 0 else "-")
 
 
+@expects(lambda: "z-", choice=True)
 @checker(axis_vector, "answer with an axis token such as 'x+'; remember which way +Z points.",
          "{answer} is not an axis token (x+ x- y+ y- z+ z-) or a 3-vector.")
 def check_forward(v):
@@ -87,6 +89,7 @@ def check_forward(v):
                  "the chapter's +Z points backwards.")
 
 
+@expects(lambda: "y-", choice=True)
 @checker(axis_vector, "curl the fingers of your right hand about +x, thumb along +x: where does z go?",
          "{answer} is not an axis token (x+ x- y+ y- z+ z-) or a 3-vector.")
 def check_turn(v):

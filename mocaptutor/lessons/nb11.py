@@ -8,6 +8,7 @@ from ..angles import angle_difference
 
 from ..paths import script_path
 from . import checker, correct, hint, number, wrong
+from .answers import expects
 
 #: Joints shown in the locality and feed-forward tables.
 JOINTS = ["root", "rhips", "rknee", "rankle", "lhips", "lknee", "lankle", "spine", "rshoulder"]
@@ -65,6 +66,7 @@ def changed_by(marker: str, threshold: float = 0.01) -> set:
     return {j for j, v in ch.items() if v > threshold}
 
 
+@expects(lambda: changed_by("RANK"))
 def check_rank_joints(answer):
     """Exercise 1: the joints (of JOINTS) whose angles change when RANK is misplaced."""
     if answer is None:
@@ -87,24 +89,50 @@ def check_rank_joints(answer):
     return wrong("; ".join(parts) + ".")
 
 
-def ankle_drop() -> float:
-    """How much lower (in) the right ankle's lowest point is with :data:`LONG_LEGS` than the truth's."""
+#: The leg lengths of exercise 2: thigh 0.7 in and shin 0.45 in longer than the performer's.
+EXERCISE_LEGS = {"thigh": 15.7, "shin": 14.45}
+
+
+def ankle_drop(legs=None) -> float:
+    """How much lower (in) the right ankle's lowest point is with ``legs`` (default
+    :data:`LONG_LEGS`) than the truth's."""
     import mocaptutor as mt
 
     w = walk()
-    r = mt.run(full_body(), w.trial, params=LONG_LEGS)
+    r = mt.run(full_body(), w.trial, params=LONG_LEGS if legs is None else legs)
     return float(np.nanmin(w.truth.position("rankle")[:, 1]) - np.nanmin(r.position("rankle")[:, 1]))
+
+
+def _drop_verdict(v, want, tol, extra):
+    """The verdict on an answer ``v`` to "how much lower is the ankle's lowest point"."""
+    if abs(v - want) <= tol:
+        return correct(f"about {want:.2f} in: {extra} goes straight into the floor, because "
+                       "nothing in the method pulls the foot back to where its markers are.")
+    if abs(v + want) <= tol:
+        return wrong("right size, wrong sign: the question asks how much *lower* it is.")
+    return wrong("not quite: take the truth's lowest ankle height minus the processed one.")
 
 
 @checker(number, "run with params=lesson.LONG_LEGS and compare the lowest y of rankle with the "
          "truth's.",
          "{answer} is not a length.")
 def check_ankle_drop(v):
-    """Exercise 2: how many inches lower the ankle's lowest point is with both leg bones 1 in long."""
-    want = ankle_drop()
-    if abs(v - want) <= 0.1:
-        return correct(f"about {want:.2f} in: the two extra inches go straight into the floor, because "
-                       "nothing in the method pulls the foot back to where its markers are.")
-    if abs(v + want) <= 0.1:
-        return wrong("right size, wrong sign: the question asks how much *lower* it is.")
-    return wrong("not quite: take the truth's lowest ankle height minus the processed one.")
+    """Former exercise 2 (the notebook's plot shows its answer): how many inches lower the
+    ankle's lowest point is with both leg bones 1 in long."""
+    return _drop_verdict(v, ankle_drop(), 0.1, "the two extra inches")
+
+
+@expects(lambda: ankle_drop(EXERCISE_LEGS), tol=0.05)
+@checker(number, "run with params=lesson.EXERCISE_LEGS and compare the lowest y of rankle with "
+         "the truth's lowest.",
+         "{answer} is not a length.")
+def check_drop(v):
+    """Exercise 2: how many inches lower the ankle's lowest point is with :data:`EXERCISE_LEGS`."""
+    return _drop_verdict(v, ankle_drop(EXERCISE_LEGS), 0.05, "the extra length of both bones")
+
+
+def walk_with_gaps(gaps: dict):
+    """The same walk with marker gaps ``{name: [(start, stop), ...]}`` (frames, 0-based)."""
+    from mocaptutor import synth
+
+    return synth.perform("walk", gaps=gaps, **_WALK)
