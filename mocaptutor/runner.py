@@ -206,7 +206,9 @@ def run(script, trial: Trial, params: dict | None = None, engine: str = "vector"
         cmds.append((i, c))
         made.add(c.target)
     _check_names(script, cmds, trial, conditional=conditional)
-    check_memory(run_estimate(len(cmds), len(trial.markers), trial.n_frames),
+    # a trace keeps every command's marker; without one, only each target's last marker is kept
+    kept = len(cmds) if (trace or previous is not None or engine == "frame") else len({c.target for _, c in cmds})
+    check_memory(run_estimate(kept, len(trial.markers), trial.n_frames),
                  f"running {script.source} ({len(cmds)} commands) over {trial.n_frames} frames",
                  "run fewer frames at a time (Trial.frames) or with trace=False")
     default_policy = singular or script.singular

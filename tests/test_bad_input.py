@@ -230,3 +230,16 @@ def test_big_scripts_benchmark_prints_its_figures(capsys):
     assert main(["--quick"]) == 0
     out = capsys.readouterr().out
     assert "| joint | 5,000 |" in out and "| position | 12,500 |" in out and "needs about 6.8 GB" in out
+
+
+def test_a_run_without_trace_is_estimated_by_the_markers_it_keeps(monkeypatch):
+    # 2,000 moves of one marker over 1,000 frames: a trace keeps 2,000 markers (about 280 MB),
+    # a run without one keeps the last (well under the limit)
+    monkeypatch.setenv("MOCAPTUTOR_MEMORY_LIMIT_MB", "100")
+    text = "position p A B 0.5\n" + "move p 0 0 1\n" * 2_000
+    script = mt.parse_script(text, source="moves.mcs")
+    trial = mt.Trial.from_arrays({"A": np.zeros((1000, 3)), "B": np.ones((1000, 3))})
+    with pytest.raises(DataError, match=r"running moves.mcs \(2001 commands\) over 1000 frames would need"):
+        mt.run(script, trial)
+    result = mt.run(script, trial, trace=False)
+    assert np.allclose(result.position("p")[:, 2], 0.5 + 2_000)
