@@ -109,10 +109,15 @@ def _count(text, least=0):
     return v
 
 
+def _command(sub, name, **kw):
+    """A subcommand's parser; its ``epilog`` (the examples) keeps its line breaks."""
+    return sub.add_parser(name, formatter_class=argparse.RawDescriptionHelpFormatter, **kw)
+
+
 @subcommand
 def add_run(sub):
-    p = sub.add_parser(
-        "run",
+    p = _command(
+        sub, "run",
         help="run a script over one or more trials and write the result",
         description="Run a script over trials. The output's extension picks the format "
         "(.c3d: the trial plus virtual markers, axes and angles; .bvh: skeleton and motion; "
@@ -126,7 +131,6 @@ def add_run(sub):
         "  mocaptutor run leg.mcs a.c3d b.c3d -o results/ --format c3d --param thigh=16\n"
         "  mocaptutor run chapter_leg walk -o walk.bvh\n"
         "  mocaptutor run chapter_leg trials/ synthetic -o results/ --jobs 2\n",
-        formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     p.add_argument("script", help="script file (.mcs), or a shipped script's name")
     p.add_argument("trials", nargs="+", metavar="TRIAL",
@@ -213,14 +217,13 @@ def _load_script(path):
 
 @subcommand
 def add_check(sub):
-    p = sub.add_parser(
-        "check",
+    p = _command(
+        sub, "check",
         help="lint a script: syntax, markers missing from a trial, unused parameters, book punctuation",
         description="Print one 'file:line:col: severity: message' line per finding. "
         "Exit status 1 when there is an error (the script does not parse, or the trial lacks a "
         "marker it reads), 0 when there are only warnings or nothing; with --strict warnings count too.",
         epilog="example:\n  mocaptutor check chapter_leg --trial walk\n",
-        formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     p.add_argument("script", help="script file (.mcs), or a shipped script's name")
     p.add_argument("--trial", default=None, help="C3D trial (or a shipped trial's name) whose markers the script must find")
@@ -273,11 +276,10 @@ def _run_findings(script, trial) -> list:
 
 @subcommand
 def add_info(sub):
-    p = sub.add_parser(
-        "info",
+    p = _command(
+        sub, "info",
         help="what a trial holds: labels, frames, rate, units, gaps, subject parameters",
         epilog="example:\n  mocaptutor info 39_01\n",
-        formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     p.add_argument("trial", help="C3D file, or a shipped trial's name")
     return cmd_info
@@ -295,11 +297,10 @@ def cmd_info(args) -> int:
 
 @subcommand
 def add_synth(sub):
-    p = sub.add_parser(
-        "synth",
+    p = _command(
+        sub, "synth",
         help="make a synthetic trial (with ground truth) and save it as C3D",
         epilog="example:\n  mocaptutor synth walk -o walk.c3d --seconds 2 --rate 100 --noise-mm 1 --seed 3\n",
-        formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     p.add_argument("motion", help="motion name (walk, squat, straight_leg, ...)")
     p.add_argument("-o", "--output", required=True, help="C3D file to write")
@@ -496,8 +497,8 @@ def _report_trial(args, s, bar):
 
 @subcommand
 def add_lessons(sub):
-    p = sub.add_parser(
-        "lessons",
+    p = _command(
+        sub, "lessons",
         help="copy the lesson notebooks into a folder and open them in JupyterLab",
         description="Copy the lesson notebooks into DIR (default ./mocaptutor-lessons) and start "
         "JupyterLab there. A notebook you changed is never overwritten: a later run copies nothing "
@@ -509,7 +510,6 @@ def add_lessons(sub):
         "  mocaptutor lessons ~/course --notebook\n"
         "  mocaptutor lessons ~/course --update --no-launch\n"
         "  mocaptutor lessons ~/course -- --no-browser --ip=0.0.0.0 --port=8888   # in a container\n",
-        formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     p.add_argument("directory", nargs="?", default="mocaptutor-lessons", metavar="DIR",
                    help="where the notebooks go (default ./mocaptutor-lessons)")

@@ -28,12 +28,10 @@ CASES = {
                       [45, 0, TILT - 5, TILT + 5, 90, -TILT, "tilt", float("nan")]),
     nb02.check_untilted_angle: ([-TILT, -TILT + 0.8, -TILT - 0.8], [TILT, 0, -90, -45, "x"]),
     nb03.check_hip_width: ([HIP, HIP + 0.04, f"{HIP:.2f}"], [0, 3, HIP - 1, HIP + 1, 12, -HIP, "wide"]),
-    nb03.check_move_frame: (["root"], ["RHIP", "rhips", "LHIP", "lab", 3]),
     nb04.check_knee_shift: ([KNEE, round(KNEE, 2)], [-2, -KNEE, 0, KNEE + 1, KNEE - 1, "in"]),
     nb04.check_lateral_axis: (["x+", "X+", (1, 0, 0)], ["x-", "y+", "y-", "z+", "z-", "right"]),
     nb05.check_ankle_shift: ([ANKLE], [-2, -ANKLE, 0, ANKLE - 1]),
     nb05.check_left_ankle_shift: ([-ANKLE, round(-ANKLE, 2)], [2, ANKLE, 0, -ANKLE + 1]),
-    nb05.check_ankle_axis: (["Y+", "y+"], ["Y-", "y-", "x+", "X-", "z+", "Z-", "up", 1]),
 }
 IDS = [f"{c.__module__.rsplit('.', 1)[-1]}.{c.__name__}" for c in CASES]
 

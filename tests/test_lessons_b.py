@@ -18,7 +18,6 @@ GARBAGE = ["", "abc", [], {}, object(), float("nan"), -1e300, True]
 # checker, right answers, wrong answers
 CASES = [
     (nb06.check_pairs, [12, 12.0], [0, 11, 24, 12.5]),
-    (nb06.check_first_frame, [nb06.first_singular_frame()], [nb06.first_singular_frame() + 1, 0]),
     (nb07.check_knee_y, [180, -180, 179.0], [0, 90, -90]),
     (nb07.check_thigh_range, [round(nb07.pass1_range(), 2)], [0, 15, 2 * nb07.pass1_range()]),
     (nb08.check_intrinsic, ["XYZ"], ["xyz", "zyx", "ZYX", "ZXY"]),
@@ -35,7 +34,6 @@ CASES = [
     (nb10.check_better_knee, ["R", "r"], ["L", "left", "X"]),
     (nb11.check_rank_joints, [{"rhips", "rknee", "rankle"}, ["rankle", "rknee", "rhips"]],
      [{"rankle"}, {"rknee", "rankle"}, set(nb11.JOINTS), "rknee"]),
-    (nb11.check_ankle_drop, [2.0, round(nb11.ankle_drop(), 2)], [-2.0, 0, 1.0, 4.0]),
 ]
 
 

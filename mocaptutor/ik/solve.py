@@ -171,7 +171,6 @@ def solve(script, trial, *, calibration=None, known="zero", smooth: float = 0.0,
     absent = [m for m in ch.markers if m not in tr.markers]
     if absent:
         raise DataError(f"{tr.source or 'trial'}: no marker {absent[0]!r}, which the model fits")
-    F, K, M = tr.n_frames, len(ch.names), len(ch.markers)
     obs = np.stack([tr.markers[m] for m in ch.markers], axis=1)
     root_w, q_w = _warm_start(model, r2)
     bones = np.linalg.norm(ch.offset[1:], axis=1)

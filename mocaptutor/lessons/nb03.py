@@ -11,13 +11,13 @@ import numpy as np
 from ..runner import run
 from ..script import parse_script
 
-from .nb02 import calibration, run_on_calibration
-from . import (best_offset, check_offset, checker, correct, hint, joint_error, notebook_script,
+from .nb02 import calibration
+from . import (best_offset, check_offset, checker, correct, joint_error, notebook_script,
                number, wrong, OFFSET_TOL)
 from .answers import expects
 from .labwork import StepLab
 
-__all__ = ["HIP_SCRIPT", "calibration", "hip_error", "check_hip_width", "check_move_frame"]
+__all__ = ["HIP_SCRIPT", "calibration", "hip_error", "check_hip_width"]
 
 #: The script, as notebook 03_the_hip shows it (the one copy).
 HIP_SCRIPT = notebook_script("03_the_hip")
@@ -39,21 +39,6 @@ def check_hip_width(value, student=None):
     return check_offset(value, HIP_SCRIPT, "hip_width", "rhips", "hip",
                         "try a few values with the slider or with mt.run(..., params={'hip_width': w}) "
                         "and watch hip_error.", student)
-
-
-def check_move_frame(answer):
-    """Former exercise 2 (notebook 03 shows its answer before it could be asked): along the x axis of which marker's frame does ``move rhips hip_width 0 0`` go?"""
-    if answer is None:
-        return hint("answer with a marker name; which orientation did `position rhips root RHIP 0` give rhips?")
-    name = str(answer).strip()
-    r = run_on_calibration(HIP_SCRIPT)
-    if name == "root" and np.allclose(r.orientation("rhips"), r.orientation("root")):
-        return correct("rhips took the root's orientation from `position` (its marker2), so the "
-                       "hip width is measured along the root's x, which turns with the pelvis.")
-    if name.upper() == "RHIP":
-        return wrong("RHIP is a real marker: it has no orientation of its own that could be used "
-                     "(and it is marker3 of the `position`, not marker2).")
-    return wrong(f"not {name!r}: `position` copies the orientation of its second argument.")
 
 
 # --- the lab exercise: write the hip's two lines ---------------------------------------------

@@ -3,14 +3,12 @@ from __future__ import annotations
 
 import numpy as np
 
-from .. import errors
-from .nb02 import calibration, run_on_calibration
-from . import (as_text, best_offset, check_offset, checker, correct, joint_error,
-               notebook_script, wrong, OFFSET_TOL)
+from .nb02 import calibration
+from . import best_offset, check_offset, joint_error, notebook_script, OFFSET_TOL
 from .answers import expects
 from .labwork import StepLab
 
-__all__ = ["ANKLE_SCRIPT", "calibration", "ankle_error", "check_ankle_shift", "check_ankle_axis", "LEFT_ANKLE_SCRIPT",
+__all__ = ["ANKLE_SCRIPT", "calibration", "ankle_error", "check_ankle_shift", "LEFT_ANKLE_SCRIPT",
            "best_ankle_shift", "best_left_ankle_shift", "check_left_ankle_shift"]
 
 #: The script, as notebook 05_the_ankle shows it (the one copy).
@@ -59,24 +57,6 @@ def check_left_ankle_shift(value, student=None):
     return check_offset(value, LEFT_ANKLE_SCRIPT, "lankle_shift", "lankle", "left ankle",
                         "x = y × z: work out where lankle's +x points on the left leg (inwards or "
                         "outwards?) before you choose the sign.", student)
-
-
-@checker(as_text, "answer with an axis token as a string; from the ankle, where is RKNE?",
-         "answer with an axis token as a string, e.g. 'x+'.")
-def check_ankle_axis(token):
-    """Former exercise 2 (the script above it shows the token): the token in
-    ``orient rankle RKNE ?? RHIP Z+`` that gives rankle rknee's frame."""
-    text = ANKLE_SCRIPT.replace("orient rankle RKNE Y+ RHIP Z+", f"orient rankle RKNE {token.strip()} RHIP Z+")
-    try:
-        r = run_on_calibration(text)
-    except errors.MocaptutorError as exc:
-        return wrong(f"that orient does not run: {exc}")
-    if np.allclose(r.orientation("rankle"), r.orientation("rknee"), atol=1e-6):
-        return correct("y+ at the ankle points at the knee marker, the same line as -y of the knee "
-                       "pointing at the ankle marker, and both z axes lean towards RHIP: the two "
-                       "frames are the same, both normal to one leg plane.")
-    return wrong(f"with {token.strip()!r} rankle's frame differs from rknee's: "
-                 "which of its axes should point up the shin?")
 
 
 # --- the lab exercise: write the ankle's three lines --------------------------------------------

@@ -91,17 +91,6 @@ def pair_tokens() -> list:
     return [(a, b) for a in toks for b in toks if a[0] != b[0]]
 
 
-def first_singular_frame(tol=0.01) -> int:
-    """First frame where the right knee's pass-1 orient is singular in the notebook's trial."""
-    import numpy as np
-
-    from mocaptutor.singular import singular_measure
-
-    m = straight_leg().trial.markers
-    s = singular_measure(m["RKNE"], m["RANK"], m["RHIP"])
-    return int(np.flatnonzero(s < tol)[0])
-
-
 #: The tolerance of exercise 2 (the script's is 0.01).
 WIDER_TOL = 0.08
 
@@ -136,14 +125,3 @@ def check_singular_count(answer):
     return wrong(f"{n} is {'too many' if n > want else 'too few'}; count the frames whose sine is "
                  "below the new tolerance.")
 
-
-def check_first_frame(answer):
-    """Former exercise 2 (its answer, 0, cannot be kept off the page): the first frame (0-based) in which the knee orient is singular at tol = 0.01."""
-    if answer is None:
-        return hint("compute singular_measure(RKNE, RANK, RHIP) over the trial and find the "
-                     "first frame below 0.01 (or read the run's reports).")
-    if _whole(answer) == first_singular_frame():
-        return correct("the report prints it one higher, as the trial's own frame number "
-                       "(trial.first_frame is 1)")
-    return wrong("not that frame. Reports print the trial's own frame numbers, which start at "
-                 "trial.first_frame (1 here); the answer is a 0-based index into the arrays.")

@@ -57,7 +57,6 @@ def values(params, student=None) -> dict:
 def pose_error(params, joints=None, student=None) -> dict:
     """RMS difference (degrees) between the processed and the known calibration angles, per joint."""
     import mocaptutor as mt
-    from ..angles import angle_difference
 
     cal = calibration(student)
     r = mt.run(full_body(), cal.trial, params=values(params, student))

@@ -113,15 +113,6 @@ def _drop_verdict(v, want, tol, extra):
     return wrong("not quite: take the truth's lowest ankle height minus the processed one.")
 
 
-@checker(number, "run with params=lesson.LONG_LEGS and compare the lowest y of rankle with the "
-         "truth's.",
-         "{answer} is not a length.")
-def check_ankle_drop(v):
-    """Former exercise 2 (the notebook's plot shows its answer): how many inches lower the
-    ankle's lowest point is with both leg bones 1 in long."""
-    return _drop_verdict(v, ankle_drop(), 0.1, "the two extra inches")
-
-
 @expects(lambda: ankle_drop(EXERCISE_LEGS), tol=0.05)
 @checker(number, "run with params=lesson.EXERCISE_LEGS and compare the lowest y of rankle with "
          "the truth's lowest.",
