@@ -23,6 +23,7 @@ from __future__ import annotations
 import numpy as np
 
 from .frames import matrix_from_axis_angle
+from .tokens import check_sequence  # noqa: F401  (re-exported)
 
 __all__ = [
     "SEQUENCES",
@@ -46,21 +47,6 @@ SEQUENCES = tuple(
 GIMBAL_TOL = 1e-6
 # below this the first and third angles cannot be told apart in float64: c is set to 0
 _LOCKED = 1e-10
-
-
-def check_sequence(seq: str) -> str:
-    """Return ``seq`` if it is a valid Euler sequence, else raise ValueError with a hint."""
-    if not isinstance(seq, str) or len(seq) != 3 or not (seq.isupper() or seq.islower()):
-        raise ValueError(
-            f"{seq!r} is not an Euler sequence: write three axis letters, all upper case "
-            "(intrinsic, e.g. ZXY) or all lower case (extrinsic, e.g. zxy)"
-        )
-    s = seq.upper()
-    if any(c not in "XYZ" for c in s) or s[0] == s[1] or s[1] == s[2]:
-        raise ValueError(
-            f"{seq!r} is not an Euler sequence: letters must be X, Y, Z and no two neighbours equal"
-        )
-    return seq
 
 
 def matrix_from_euler(seq: str, angles) -> np.ndarray:

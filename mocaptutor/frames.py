@@ -25,6 +25,7 @@ from typing import NamedTuple
 import numpy as np
 
 from .singular import DEFAULT_TOL
+from .tokens import Axis, parse_axis
 
 __all__ = [
     "Marker",
@@ -41,9 +42,6 @@ __all__ = [
     "last_good_index",
     "matrix_from_axis_angle",
 ]
-
-_LETTERS = "xyz"
-
 
 class Marker(NamedTuple):
     """A marker in every frame: where it is, how it is turned, and where that is undetermined.
@@ -72,34 +70,6 @@ class Marker(NamedTuple):
     def take(self, frames) -> "Marker":
         """The marker in some frames only (an index or mask over axis 0)."""
         return Marker(self.position[frames], self.orientation[frames], self.singular[frames])
-
-
-class Axis(NamedTuple):
-    """A signed axis of a marker's frame, as written in a script (``y-``)."""
-
-    index: int  # 0 = x, 1 = y, 2 = z
-    sign: int  # +1 or -1
-
-    @property
-    def letter(self) -> str:
-        return _LETTERS[self.index]
-
-    def __str__(self) -> str:
-        return self.letter + ("+" if self.sign > 0 else "-")
-
-
-def parse_axis(token: str) -> Axis:
-    """Read an axis token such as ``'x+'`` or ``'Y-'``.
-
-    Raises
-    ------
-    ValueError
-        If the token is not one of ``x+ x- y+ y- z+ z-`` (any case).
-    """
-    t = token.strip().lower()
-    if len(t) != 2 or t[0] not in _LETTERS or t[1] not in "+-":
-        raise ValueError(f"{token!r} is not an axis; write one of x+ x- y+ y- z+ z-")
-    return Axis(_LETTERS.index(t[0]), 1 if t[1] == "+" else -1)
 
 
 def identity(n_frames: int) -> np.ndarray:

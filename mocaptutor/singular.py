@@ -32,14 +32,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from .errors import SingularError
+from .tokens import DEFAULT_TOL, POLICIES, check_tol  # noqa: F401  (re-exported)
 
 __all__ = ["POLICIES", "DEFAULT_TOL", "singular_measure", "SingularReport", "report", "singular_error",
            "describe_frames", "runs"]
-
-POLICIES = ("flag", "hold", "fallback", "error")
-
-#: Default threshold on the sine of the angle at the orient's origin (about 0.06 degrees).
-DEFAULT_TOL = 1e-3
 
 
 def singular_measure(p1: np.ndarray, p2: np.ndarray, p3: np.ndarray) -> np.ndarray:
@@ -63,15 +59,6 @@ def singular_measure(p1: np.ndarray, p2: np.ndarray, p3: np.ndarray) -> np.ndarr
         s = np.where(den > 0, num / np.where(den > 0, den, 1.0), 0.0)
     s[np.isnan(den)] = np.nan
     return s
-
-
-def check_tol(tol, what="tol") -> float:
-    """``tol`` as a float, refused unless 0 < tol < 1 (a sine): NaN, 0 or less would switch detection off."""
-    t = float(tol)
-    if not 0.0 < t < 1.0:  # also False for NaN
-        raise ValueError(f"{what} must be a sine between 0 and 1 (e.g. {DEFAULT_TOL:g}), got {t!r}; "
-                         "0, a negative number or NaN would never flag a singular frame")
-    return t
 
 
 def runs(mask: np.ndarray):

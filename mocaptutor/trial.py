@@ -13,9 +13,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .errors import DataError
-
-#: Millimetres per unit, for the units a script or trial may use.
-MM_PER_UNIT = {"mm": 1.0, "cm": 10.0, "m": 1000.0, "in": 25.4}
+from .tokens import MM_PER_UNIT, normalize_units  # noqa: F401  (re-exported)
 
 
 def unit_scale(from_units: str, to_units: str) -> float:
@@ -30,21 +28,6 @@ def unit_scale(from_units: str, to_units: str) -> float:
         raise ValueError(
             f"unknown length unit {exc.args[0]!r}; use one of {', '.join(MM_PER_UNIT)}"
         ) from None
-
-
-def normalize_units(units: str) -> str:
-    """Map spellings such as ``'MM'``, ``'millimeters'`` or ``'inch'`` to a key of MM_PER_UNIT."""
-    u = str(units).strip().lower()
-    aliases = {
-        "millimeter": "mm", "millimeters": "mm", "millimetre": "mm", "millimetres": "mm",
-        "centimeter": "cm", "centimeters": "cm", "centimetre": "cm", "centimetres": "cm",
-        "meter": "m", "meters": "m", "metre": "m", "metres": "m",
-        "inch": "in", "inches": "in", '"': "in",
-    }
-    u = aliases.get(u, u)
-    if u not in MM_PER_UNIT:
-        raise ValueError(f"unknown length unit {units!r}; use one of {', '.join(MM_PER_UNIT)}")
-    return u
 
 
 @dataclass

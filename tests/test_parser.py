@@ -194,3 +194,24 @@ def test_wordy_nonsense_gives_a_script_or_a_script_error(text):
         mt.parse_script(text)
     except mt.ScriptError as e:
         assert e.line >= 0 and e.message
+
+
+def test_the_parser_checks_its_arguments_without_the_numeric_modules():
+    # the parser's own imports are the language's words (tokens), not frames, singular, trial or angles
+    import ast
+
+    import mocaptutor.script.parser as parser
+    import mocaptutor.tokens as tokens
+
+    def imported(module):
+        tree = ast.parse(open(module.__file__).read())
+        return {(n.module or "") for n in ast.walk(tree) if isinstance(n, ast.ImportFrom)} | \
+               {a.name for n in ast.walk(tree) if isinstance(n, ast.Import) for a in n.names}
+
+    numeric = {"numpy", "scipy", "..frames", "..singular", "..trial", "..angles", "frames", "singular", "trial", "angles"}
+    assert not imported(parser) & numeric, imported(parser) & numeric
+    assert imported(tokens) <= {"__future__", "typing"}
+    # and the numeric modules use the same definitions
+    from mocaptutor import angles, frames, singular, trial
+    assert frames.parse_axis is tokens.parse_axis and singular.POLICIES is tokens.POLICIES
+    assert trial.normalize_units is tokens.normalize_units and angles.check_sequence is tokens.check_sequence

@@ -13,7 +13,7 @@ from typing import ClassVar
 import numpy as np
 
 from ..errors import ScriptError
-from ..frames import Axis
+from ..tokens import Axis
 from ..skeleton import Joint  # noqa: F401  (a script's joint lines are skeleton joints)
 from .expr import Expr, ExprError
 

@@ -17,10 +17,7 @@ import re
 from pathlib import Path
 
 from ..errors import ScriptError
-from ..frames import parse_axis
-from ..singular import POLICIES, check_tol
-from ..trial import normalize_units
-from ..angles import check_sequence
+from ..tokens import POLICIES, check_sequence, check_tol, normalize_units, parse_axis
 from .commands import (
     MARKER_COMMANDS,
     AngleOutput,
