@@ -47,6 +47,8 @@ What is measured
    (1 mm noise, the full marker set; marker offsets from the synthetic
    calibration pose): frames per second, and how many times slower than the
    vector engine on the same trial. One run: it takes seconds per thousand frames.
+6. and 7. Start-up (import and the first ``read_c3d``) and batch throughput of
+   ``mocaptutor run --jobs N``: see :mod:`benchmarks.startup`.
 """
 from __future__ import annotations
 
@@ -70,6 +72,8 @@ if str(ROOT) not in sys.path:  # ``python benchmarks/run.py`` from anywhere
     sys.path.insert(0, str(ROOT))
 
 import numpy as np  # noqa: E402
+
+from benchmarks import startup  # noqa: E402  (tables 6 and 7)
 
 SCRIPT = ROOT / "data" / "scripts" / "full_body.mcs"
 RESULTS = Path(__file__).resolve().parent / "RESULTS.md"
@@ -559,6 +563,7 @@ def goals(res) -> list:
         ok = r["plots_median_ms"] <= GOAL_PLOTS_MEDIAN_MS if r["frames"] == 2000 else None
         add(f"plots median <= {GOAL_PLOTS_MEDIAN_MS:g} ms with {r['encoder']}",
             f"{r['plots_median_ms']:.1f} ms" + ("" if ok is not None else f" on {r['frames']:,} frames"), ok)
+    startup.goals(res, add)
     return out
 
 
@@ -618,6 +623,7 @@ TABLES = {
         ("residual_mm", "median marker RMS mm", "{:.2f}")]),
     "goals": ("Goals", [("goal", "goal", "{}"), ("figure", "figure", "{}"), ("status", "", "{}")]),
 }
+TABLES.update(startup.TABLES)
 
 
 def _fmt(fmt, v):
@@ -673,6 +679,9 @@ def report(res, markdown=False) -> str:
         parts.append(table("png", res["png"], markdown))
     if res.get("ik"):
         parts.append(table("ik", res["ik"], markdown))
+    for key in ("startup", "batch"):
+        if res.get(key):
+            parts.append(table(key, res[key], markdown))
     parts.append(table("goals", res["goals"], markdown))
     return "\n\n".join(parts) + "\n"
 
@@ -720,7 +729,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--command-frames", type=int, help="frames for the per-command timing (default 100000)")
     p.add_argument("--ik-frames", type=int, help="frames for the whole-skeleton fit (default 10000)")
     p.add_argument("--skip", default="",
-                   help="comma-separated sections to leave out: throughput,frame,slider,commands,png,ik")
+                   help="comma-separated sections to leave out: throughput,frame,slider,commands,png,ik,startup,batch")
     p.add_argument("--markdown", action="store_true", help="print Markdown tables")
     p.add_argument("--json", metavar="PATH", help="also write the figures as JSON")
     p.add_argument("--write-results", action="store_true", help="write benchmarks/RESULTS.md")
@@ -745,6 +754,8 @@ def collect(args, log=print) -> dict:
     res["png"] = [] if "png" in skip else png_encoders(slider_frames, changes, log)
     ik_frames = args.ik_frames or (QUICK_IK_FRAMES if quick else DEFAULT_IK_FRAMES)
     res["ik"] = [] if "ik" in skip else ik_fit(ik_frames, log)
+    res["startup"] = [] if "startup" in skip else startup.startup(runs=5 if quick else 20, log=log)
+    res["batch"] = [] if "batch" in skip else startup.batches(runs=1 if quick else 3, log=log)
     res["machine"]["load_after"] = load_average()
     res["goals"] = goals(res)
     return res

@@ -1,8 +1,10 @@
 """The ``mocaptutor`` command.
 
-Sub-commands: ``run`` (a script over trials, to C3D, BVH or CSV), ``check``
-(lint a script), ``info`` (what a trial holds) and ``synth`` (a synthetic
-trial). Each sub-command is one function decorated with :func:`subcommand`
+Sub-commands: ``run`` (a script over trials, to C3D, BVH or CSV, in several
+processes with ``--jobs``), ``check`` (lint a script), ``info`` (what a trial
+holds), ``synth`` (a synthetic trial), ``calibrate`` (section 13.5.6) and
+``lessons`` (copy the notebooks, start JupyterLab). A SCRIPT or TRIAL that is
+not a file here may name a shipped one; a file always wins. Each sub-command is one function decorated with :func:`subcommand`
 that adds its arguments and returns the function that carries it out; adding
 one means writing one such function.
 
@@ -28,15 +30,19 @@ OK, FINDINGS, USAGE, DATA, INTERNAL = 0, 1, 2, 3, 4
 
 EPILOG = textwrap.dedent(
     """\
-    examples:
-      mocaptutor info data/real/btk_pig_lowerbody/PiG_Motion3_FF.c3d
-      mocaptutor check data/scripts/chapter_leg.mcs --trial data/synthetic/walk.c3d
-      mocaptutor run data/scripts/chapter_leg.mcs data/synthetic/walk.c3d -o walk.bvh
-      mocaptutor run data/scripts/chapter_leg.mcs data/synthetic/walk.c3d -o walk.c3d --param thigh=16
-      mocaptutor run data/scripts/chapter_leg.mcs data/synthetic/*.c3d -o out/ --format csv
+    examples: (a name that is not a file here is a shipped script or trial)
+      mocaptutor lessons                        # copy the lessons to ./mocaptutor-lessons, open JupyterLab
+      mocaptutor info PiG_Motion3_FF
+      mocaptutor check chapter_leg --trial walk
+      mocaptutor run chapter_leg walk -o walk.bvh
+      mocaptutor run chapter_leg walk -o walk.c3d --param thigh=16
+      mocaptutor run chapter_leg synthetic -o out/ --format csv --jobs 2
       mocaptutor synth walk -o walk.c3d --seconds 2 --noise-mm 1
-      mocaptutor calibrate data/scripts/full_body.mcs data/synthetic/calibration.c3d --known truth --free root_tilt hip_width knee_offset -o fitted.mcs
-      mocaptutor calibrate data/scripts/full_body.mcs data/synthetic/rom.c3d --method self -o fitted.mcs
+      mocaptutor calibrate full_body calibration --known truth --free root_tilt hip_width knee_offset -o fitted.mcs
+      mocaptutor calibrate full_body rom --method self -o fitted.mcs
+
+    environment: MOCAPTUTOR_DATA=DIR uses DIR (laid out like the shipped data: scripts/,
+    synthetic/, real/) instead of the data inside the package
 
     exit status: 0 ok, 1 check found an error (or a warning with --strict),
     2 usage or script error, 3 data error (also: frames or outputs undefined),
@@ -93,13 +99,13 @@ def _number(kind):
     return parse
 
 
-def _count(text):
+def _count(text, least=0):
     try:
         v = int(text)
     except ValueError:
         raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
-    if v < 0:
-        raise argparse.ArgumentTypeError(f"expected a whole number >= 0, got {text!r}")
+    if v < least:
+        raise argparse.ArgumentTypeError(f"expected a whole number >= {least}, got {text!r}")
     return v
 
 
@@ -111,14 +117,20 @@ def add_run(sub):
         description="Run a script over trials. The output's extension picks the format "
         "(.c3d: the trial plus virtual markers, axes and angles; .bvh: skeleton and motion; "
         ".csv: one row per frame). With several trials, or when OUT is a directory, each "
-        "result goes to OUT/<trial>-<script>.<format>.",
+        "result goes to OUT/<trial>-<script>.<format>, with OUT/summary.csv (one row per trial: "
+        "frames, undefined frames per virtual marker, singular frames per command, time). "
+        "SCRIPT and TRIAL may name shipped ones where no such file exists; a TRIAL may be a "
+        "directory (its .c3d files) or a shipped group (synthetic, real, btk_pig_lowerbody, cmu_39).",
         epilog="examples:\n"
         "  mocaptutor run leg.mcs walk.c3d -o walk.bvh --order ZXY --up y\n"
-        "  mocaptutor run leg.mcs a.c3d b.c3d -o results/ --format c3d --param thigh=16\n",
+        "  mocaptutor run leg.mcs a.c3d b.c3d -o results/ --format c3d --param thigh=16\n"
+        "  mocaptutor run chapter_leg walk -o walk.bvh\n"
+        "  mocaptutor run chapter_leg trials/ synthetic -o results/ --jobs 2\n",
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    p.add_argument("script", help="script file (.mcs)")
-    p.add_argument("trials", nargs="+", metavar="TRIAL", help="C3D trial(s)")
+    p.add_argument("script", help="script file (.mcs), or a shipped script's name")
+    p.add_argument("trials", nargs="+", metavar="TRIAL",
+                   help="C3D trial(s), directories of them, shipped trials' names or groups")
     p.add_argument("-o", "--output", required=True, metavar="OUT", help="output file, or a directory for several trials")
     p.add_argument("--format", choices=("c3d", "bvh", "csv"), default=None,
                    help="format of the files written into a directory (default c3d)")
@@ -143,12 +155,13 @@ def add_run(sub):
                    "or report them as an error (default hold)")
     p.add_argument("--axis-length", type=_number("positive"), default=None,
                    help="length of the C3D axis-tip points in the script's units (default 100 mm)")
+    add_batch_options(p)
     return cmd_run
 
 
-def _outputs(args, n_trials):
+def _outputs(args, trials, stem, force_dir=False):
     out = Path(args.output)
-    as_dir = n_trials > 1 or out.is_dir() or args.output.endswith(os.sep)
+    as_dir = force_dir or len(trials) > 1 or out.is_dir() or args.output.endswith(os.sep)
     if not as_dir:
         ext = out.suffix.lower()
         if ext not in (".c3d", ".bvh", ".csv"):
@@ -159,103 +172,32 @@ def _outputs(args, n_trials):
     if out.exists() and not out.is_dir():
         raise UsageError(f"{args.output}: several trials need a directory as output")
     if not out.is_dir() and not args.output.endswith(os.sep) and out.suffix.lower() in (".c3d", ".bvh", ".csv"):
-        raise UsageError(f"{args.output}: {n_trials} trials cannot go to one {out.suffix} file; give a "
+        raise UsageError(f"{args.output}: {len(trials)} trials cannot go to one {out.suffix} file; give a "
                          f"directory (e.g. -o results/ --format {out.suffix[1:].lower()}) or one trial")
     fmt = args.format or "c3d"
-    stem = Path(args.script).stem
-    names = [out / f"{Path(t).stem}-{stem}.{fmt}" for t in args.trials]
+    names = [out / f"{Path(t).stem}-{stem}.{fmt}" for t in trials]
     dup = {n.name for n in names if names.count(n) > 1}
     if dup:
         raise UsageError(f"two trials would write the same output: {', '.join(sorted(dup))}")
     return names, True
 
 
-def _write(result, path, args):
-    from .io import write_bvh, write_c3d, write_csv
-
-    ext = Path(path).suffix.lower()
-    inputs = [args.script] + list(args.trials)
-    if ext == ".bvh":
-        try:
-            write_bvh(result, path, order=args.order, scale=args.scale, up=args.up, fill=args.fill, inputs=inputs)
-        except ValueError as exc:
-            raise UsageError(str(exc)) from None
-    elif ext == ".csv":
-        write_csv(result, path, inputs=inputs)
-    else:
-        write_c3d(result, path, axis_length=args.axis_length, inputs=inputs)
-
-
 def cmd_run(args) -> int:
-    import mocaptutor as mt
-    from .io import read_c3d
-
-    script = _load_script(args.script)
+    script_file = resolve_script(args, args.script)
+    script = _load_script(script_file)
     params = dict(args.param)
     unknown = [k for k in params if k not in script.params]
     if unknown:
         known = ", ".join(script.params) or "none"
         raise UsageError(f"{args.script}: no parameter {', '.join(unknown)} (the script has: {known})")
-    outs, as_dir = _outputs(args, len(args.trials))
+    trials, several = resolve_trials(args, args.trials)
+    outs, as_dir = _outputs(args, trials, Path(script_file).stem, force_dir=several)
     if as_dir:
         try:
             Path(args.output).mkdir(parents=True, exist_ok=True)
         except OSError as exc:
             raise DataError(f"{args.output}: cannot make the directory: {exc.strerror or exc}") from None
-    pairs = list(zip(args.trials, outs))
-    static = read_c3d(args.static) if args.static else None
-    worst = OK
-    bar = None
-    if len(pairs) > 1 and not args.quiet:
-        from tqdm import tqdm
-
-        bar = tqdm(total=len(pairs), unit="trial", file=sys.stderr)
-    try:
-        for trial_path, out in pairs:
-            try:
-                trial = read_c3d(trial_path)
-                result = mt.run(script, trial, params=params, singular=args.singular, tol=args.tol,
-                                static=static, param_units=args.param_units)
-                _report_run(args, result, trial_path, show_table=static is not None)
-                _write(result, out, args)
-                if not args.quiet and bar is None:
-                    print(f"{out}", file=sys.stderr)
-            except DataError as exc:
-                if len(pairs) == 1:
-                    raise
-                _error(str(exc))
-                worst = max(worst, DATA)
-            finally:
-                if bar is not None:
-                    bar.update(1)
-    finally:
-        if bar is not None:
-            bar.close()
-    return worst
-
-
-def _report_run(args, result, trial_path, show_table=False):
-    """Print a run's parameter table (with --static), notes, warnings and singular reports; refuse
-    a result with an output undefined in every frame (DataError), warn above 10% undefined."""
-    from .undefined import WARN_FRACTION, undefined_outputs
-
-    setup = result.setup
-    if show_table:
-        _say(args, f"{trial_path}: parameters\n" + textwrap.indent(setup.table_text(), "  "))
-    for note in setup.notes:
-        _say(args, f"{trial_path}: note: {note}")
-    for w in setup.warnings:
-        _say(args, f"{trial_path}: warning: {w}")
-    for rep in result.reports:
-        _say(args, f"{args.script}: {rep}")
-    undefined = undefined_outputs(result)
-    dead = [u for u in undefined if u.everywhere]
-    for u in undefined:
-        if not u.everywhere and u.fraction > WARN_FRACTION:
-            _say(args, f"{trial_path}: warning: {u}")
-    if dead:
-        more = f" (and {len(dead) - 1} more output{'s' if len(dead) > 2 else ''})" if len(dead) > 1 else ""
-        raise DataError(f"{trial_path}: {dead[0]}{more}; nothing written")
+    return run_trials(args, script_file, trials, outs, params, summary=_summary_path(args, as_dir))
 
 
 def _load_script(path):
@@ -277,11 +219,11 @@ def add_check(sub):
         description="Print one 'file:line:col: severity: message' line per finding. "
         "Exit status 1 when there is an error (the script does not parse, or the trial lacks a "
         "marker it reads), 0 when there are only warnings or nothing; with --strict warnings count too.",
-        epilog="example:\n  mocaptutor check data/scripts/chapter_leg.mcs --trial data/synthetic/walk.c3d\n",
+        epilog="example:\n  mocaptutor check chapter_leg --trial walk\n",
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    p.add_argument("script", help="script file (.mcs)")
-    p.add_argument("--trial", default=None, help="C3D trial whose markers the script must find")
+    p.add_argument("script", help="script file (.mcs), or a shipped script's name")
+    p.add_argument("--trial", default=None, help="C3D trial (or a shipped trial's name) whose markers the script must find")
     p.add_argument("--strict", action="store_true", help="exit 1 on warnings too")
     return cmd_check
 
@@ -290,13 +232,14 @@ def cmd_check(args) -> int:
     import mocaptutor as mt
     from .io import read_c3d
 
+    args.script = resolve_script(args, args.script)
     if not os.path.isfile(args.script):
         raise UsageError(f"{args.script}: no such script file")
     try:
         text = Path(args.script).read_text(encoding="utf-8")
     except (OSError, UnicodeDecodeError) as exc:
         raise UsageError(f"{args.script}: cannot read: {exc}") from None
-    trial = read_c3d(args.trial) if args.trial else None
+    trial = read_c3d(resolve_trial(args, args.trial)) if args.trial else None
     findings = mt.lint(text, trial=trial, source=args.script)
     if trial is not None and not any(f.severity == "error" for f in findings):
         findings += _run_findings(mt.parse_script(text, source=args.script), trial)
@@ -333,17 +276,17 @@ def add_info(sub):
     p = sub.add_parser(
         "info",
         help="what a trial holds: labels, frames, rate, units, gaps, subject parameters",
-        epilog="example:\n  mocaptutor info data/real/cmu_39/39_01.c3d\n",
+        epilog="example:\n  mocaptutor info 39_01\n",
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    p.add_argument("trial", help="C3D file")
+    p.add_argument("trial", help="C3D file, or a shipped trial's name")
     return cmd_info
 
 
 def cmd_info(args) -> int:
     from .io import read_c3d
 
-    print(read_c3d(args.trial).info())
+    print(read_c3d(resolve_trial(args, args.trial)).info())
     return OK
 
 
@@ -393,6 +336,210 @@ def cmd_synth(args) -> int:
     return OK
 
 
+# --------------------------------------------------------------------------- shipped names
+# A SCRIPT or TRIAL argument that is not a file here may name a shipped script or trial
+# (mocaptutor.paths); a file always wins, and the command says which one it used.
+
+
+def resolve_script(args, text) -> str:
+    """The script file for a SCRIPT argument: the file, else the shipped script of that name."""
+    return _resolve(args, text, "script")
+
+
+def resolve_trial(args, text) -> str:
+    """The trial file for a TRIAL argument: the file, else the shipped trial of that name."""
+    return _resolve(args, text, "trial")
+
+
+def _resolve(args, text, kind):
+    from . import paths
+
+    table, ext = (paths.shipped_scripts, ".mcs") if kind == "script" else (paths.shipped_trials, ".c3d")
+    text = str(text)
+    found = _shipped(table, text, ext) if paths.is_name(text) else None
+    if os.path.exists(text) or not paths.is_name(text):  # a path: the reader says if it is missing
+        if found is not None and os.path.exists(text):
+            _say(args, f"{text}: using the file here, not the shipped {kind} of that name")
+        return text
+    if found is None:
+        error, what = (UsageError, "script file") if kind == "script" else (DataError, "file")
+        raise error(f"{text}: no such {what}, and no shipped {kind} of that name "
+                    f"(shipped {kind}s: {', '.join(table())})")
+    _say(args, f"{text}: no such file here; using the shipped {kind} {found}")
+    return str(found)
+
+
+def resolve_trials(args, items):
+    """Trial files for TRIAL arguments that may also be directories or shipped groups.
+
+    Returns
+    -------
+    list of str, bool
+        The files, and whether some argument stood for several (a directory or a group).
+    """
+    from . import paths
+
+    files, several = [], False
+    for text in map(str, items):
+        if os.path.isdir(text):
+            found = sorted(str(p) for p in Path(text).glob("*.c3d"))
+            if not found:
+                raise DataError(f"{text}: no .c3d files in this directory")
+            files += found
+            several = True
+        elif not os.path.exists(text) and paths.is_name(text) and text in paths.trial_groups():
+            found = [str(p) for p in paths.shipped_trials(text).values()]
+            _say(args, f"{text}: no such directory here; using the {len(found)} shipped trials of "
+                       f"{text} in {paths.data_dir()}")
+            files += found
+            several = True
+        else:
+            files.append(resolve_trial(args, text))
+    return files, several
+
+
+def _shipped(table, text, ext):
+    stem = text[: -len(ext)] if text.lower().endswith(ext) else text
+    return table().get(stem)
+
+
+# --------------------------------------------------------------------------- batches
+# `mocaptutor run` over many trials: worker processes (mocaptutor.batch), one progress bar,
+# one line per trial, a summary CSV.
+
+
+def add_batch_options(p):
+    p.add_argument("-j", "--jobs", type=_positive_int, default=1, metavar="N",
+                   help="process the trials in N processes (default 1)")
+    p.add_argument("--summary", default=None, metavar="CSV",
+                   help="write the summary table here (default OUT/summary.csv when OUT is a directory)")
+
+
+def _positive_int(text):
+    return _count(text, least=1)
+
+
+def _summary_path(args, as_dir):
+    if args.summary:
+        return args.summary
+    return str(Path(args.output) / "summary.csv") if as_dir else None
+
+
+def run_trials(args, script_file, trials, outs, params, summary=None) -> int:
+    """Process ``trials`` into ``outs`` (mocaptutor.batch) and print one line per trial; exit status."""
+    from .batch import Job, process, run_batch, write_summary
+
+    from .io import read_c3d
+
+    options = (("order", args.order), ("scale", args.scale), ("up", args.up), ("fill", args.fill),
+               ("axis_length", args.axis_length))
+    static = None
+    if args.static:
+        static = resolve_trial(args, args.static)
+        read_c3d(static)  # a static trial that cannot be read is the command's error, not each trial's
+    jobs = [Job(script=str(script_file), trial=str(t), output=str(o), params=tuple(params.items()),
+                singular=args.singular, tol=args.tol, options=options, static=static,
+                param_units=args.param_units) for t, o in zip(trials, outs)]
+    inputs = [script_file] + list(trials) + ([static] if static else [])
+    if summary is not None:
+        from .io.safe import refuse_overwrite
+
+        refuse_overwrite(summary, inputs)
+    if len(jobs) == 1:  # one trial: its error is the command's error (after its notes)
+        done = [process(jobs[0])]
+        s = done[0]
+        if not s.ok:
+            for line in [] if args.quiet else s.notes:
+                print(line, file=sys.stderr)
+            raise (UsageError if s.error_kind == "script" else DataError)(s.error)
+        _report_trial(args, s, None)
+        if summary is not None:
+            write_summary(done, summary, inputs=inputs)
+        return OK
+    bar = None
+    if not args.quiet:
+        from tqdm import tqdm
+
+        bar = tqdm(total=len(jobs), unit="trial", file=sys.stderr)
+    try:
+        done = run_batch(jobs, n_jobs=args.jobs, on_done=lambda s: _report_trial(args, s, bar))
+    finally:
+        if bar is not None:
+            bar.close()
+    if summary is not None:
+        write_summary(done, summary, inputs=inputs)
+        _say(args, f"{summary}: {len(done)} trials, {sum(s.ok for s in done)} ok")
+    worst = OK
+    for s in done:
+        if not s.ok:
+            worst = max(worst, USAGE if s.error_kind == "script" else DATA)
+    return worst
+
+
+def _report_trial(args, s, bar):
+    """Print one trial's singular notes and summary line (through the bar, so they never cut it)."""
+    lines = [] if args.quiet else list(s.notes)
+    lines.append(s.line() if s.ok else f"mocaptutor: error: {s.trial}: {s.error}")
+    if s.ok and args.quiet:
+        lines = []
+    for line in lines:
+        if bar is not None:
+            bar.write(line, file=sys.stderr)
+        else:
+            print(line, file=sys.stderr)
+    if bar is not None:
+        bar.update(1)
+
+
+# --------------------------------------------------------------------------- lessons
+
+
+@subcommand
+def add_lessons(sub):
+    p = sub.add_parser(
+        "lessons",
+        help="copy the lesson notebooks into a folder and open them in JupyterLab",
+        description="Copy the lesson notebooks into DIR (default ./mocaptutor-lessons) and start "
+        "JupyterLab there. A notebook you changed is never overwritten: a later run copies nothing "
+        "and says what --update would do; --update adds new lessons and refreshes the ones you "
+        "have not changed. As root, Jupyter is given --allow-root. Options after -- go to Jupyter: "
+        "mocaptutor lessons [DIR] [options] -- [JUPYTER_OPTIONS].",
+        epilog="examples:\n"
+        "  mocaptutor lessons\n"
+        "  mocaptutor lessons ~/course --notebook\n"
+        "  mocaptutor lessons ~/course --update --no-launch\n"
+        "  mocaptutor lessons ~/course -- --no-browser --ip=0.0.0.0 --port=8888   # in a container\n",
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    p.add_argument("directory", nargs="?", default="mocaptutor-lessons", metavar="DIR",
+                   help="where the notebooks go (default ./mocaptutor-lessons)")
+    p.add_argument("--update", action="store_true",
+                   help="add new lessons and refresh those you have not changed")
+    p.add_argument("--no-launch", action="store_true", help="only copy; do not start Jupyter")
+    p.add_argument("--notebook", action="store_true", help="open Notebook 7 instead of JupyterLab")
+    p.set_defaults(jupyter_args=[])  # what follows `--` (split off in main: see jupyter_options)
+    return cmd_lessons
+
+
+def jupyter_options(argv):
+    """``(argv, options for Jupyter)``: for ``mocaptutor lessons``, what follows ``--`` goes to Jupyter."""
+    if "lessons" in argv and "--" in argv[argv.index("lessons"):]:
+        i = argv.index("--", argv.index("lessons"))
+        return argv[:i], argv[i + 1:]
+    return argv, []
+
+
+def cmd_lessons(args) -> int:
+    from . import workspace
+
+    report = workspace.copy_lessons(args.directory, update=args.update)
+    for line in report.lines():
+        _say(args, line)
+    if args.no_launch:
+        return OK
+    return workspace.launch(args.directory, notebook=args.notebook, first=report.first, extra=args.jupyter_args)
+
+
 # --------------------------------------------------------------------------- calibrate
 
 from .calibrate_cli import add_calibrate_command  # noqa: E402  (section 13.5.6)
@@ -438,7 +585,10 @@ def _error(msg: str) -> None:
 def main(argv=None) -> int:
     """Entry point of the ``mocaptutor`` command; returns the exit status."""
     parser = build_parser()
+    argv, jupyter = jupyter_options(list(sys.argv[1:] if argv is None else argv))
     args = parser.parse_args(argv)  # exits with 2 on usage errors
+    if jupyter:
+        args.jupyter_args = jupyter
     try:
         return int(args.handler(args) or OK)
     except SystemExit:

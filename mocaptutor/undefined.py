@@ -92,6 +92,22 @@ def _undefined(result, markers):
     return bad
 
 
+def undefined_counts(result):
+    """Undefined frames of every output, also those defined throughout.
+
+    Returns
+    -------
+    dict of str to int, bool array of shape (F,)
+        Frames each output is undefined in, and where any of them is.
+    """
+    counts, any_bad = {}, np.zeros(result.n_frames, bool)
+    for name, markers in _outputs(result).items():
+        bad = _undefined(result, markers)
+        counts[name] = int(bad.sum())
+        any_bad |= bad
+    return counts, any_bad
+
+
 def undefined_outputs(result, outputs=None) -> list:
     """Every output undefined in at least one frame, with the command and marker that explain it.
 
