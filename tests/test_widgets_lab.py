@@ -249,3 +249,23 @@ def test_the_error_table_is_in_the_trials_units():
     rms_mm = float(np.sqrt(np.mean(e ** 2))) * 25.4
     assert rms_mm == pytest.approx(25.4, abs=0.01)    # an inch too far out
     assert f"{rms_mm:.2f}" in lab.truth_readout.value
+
+
+def _visible_labels(lab):
+    return {n for n, s in lab.scene.label_sprites.items() if s.visible}
+
+
+def test_labels_name_the_students_markers_and_those_the_lesson_names(perf):
+    lab = ScriptLab(perf.trial, "position root RHIP LHIP .5\n", labels=["RHIP", "LHIP"], plots=False)
+    assert _visible_labels(lab) == {"root", "RHIP", "LHIP"}
+    lab.text += "position rhips root RHIP 0\n"
+    assert _visible_labels(lab) == {"root", "rhips", "RHIP", "LHIP"}
+    # every other marker's name is there, under the mouse or with the toggle
+    def shown(w):
+        return w is lab.explorer.label_toggle or any(shown(c) for c in getattr(w, "children", ()))
+
+    assert lab.explorer.label_toggle is not None and shown(lab.widget)
+    lab.explorer.label_toggle.value = True
+    assert _visible_labels(lab) == {"root", "rhips", *perf.trial.markers}
+    lab.explorer.label_toggle.value = False
+    assert ScriptLab(perf.trial, "", plots=False).scene.named_labels == []  # no captured marker by default

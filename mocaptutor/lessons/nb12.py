@@ -35,7 +35,7 @@ import numpy as np
 
 from . import correct, hint, wrong
 
-__all__ = ["STEPS", "MARKERS", "SOLUTIONS", "POLICY_SOLUTION", "performer", "straight_leg", "solving",
+__all__ = ["STEPS", "MARKERS", "LABELLED", "SOLUTIONS", "POLICY_SOLUTION", "performer", "straight_leg", "solving",
            "measurements", "classify", "check", "check_policy", "real_walk", "check_real",
            "POSITION_TOL", "ANGLE_TOL"]
 
@@ -43,6 +43,8 @@ __all__ = ["STEPS", "MARKERS", "SOLUTIONS", "POLICY_SOLUTION", "performer", "str
 STEPS = ("root", "hip", "knee", "ankle")
 #: The marker each step makes.
 MARKERS = {"root": "root", "hip": "rhips", "knee": "rknee", "ankle": "rankle"}
+#: The captured markers the chapter's right-leg script reads: the lab always labels them.
+LABELLED = ["RHIP", "LHIP", "LBAK", "RKNE", "RANK"]
 #: A marker passes within this distance of its true joint in every frame (inches).
 POSITION_TOL = 0.05
 #: ... and, for the root and the knee, within this angle of the true frame (degrees).

@@ -165,6 +165,10 @@ class ScriptLab:
         Passed to :func:`mocaptutor.run` (e.g. ``singular="hold"``).
     debounce_ms : int
         Quiet time after a key before the text is run.
+    labels : list of str, optional
+        Captured markers whose names always show (e.g. the ones the lesson talks about).
+        The names of the markers the script makes always show; the other captured markers'
+        names show under the mouse, or all of them with the "all labels" toggle.
 
     Attributes
     ----------
@@ -200,7 +204,8 @@ class ScriptLab:
     """
 
     def __init__(self, trial, text="", *, truth=None, params=None, width=560, height=440,
-                 plots=True, joints=None, up="auto", capacity=64, run_kwargs=None, debounce_ms=150):
+                 plots=True, joints=None, up="auto", capacity=64, run_kwargs=None, debounce_ms=150,
+                 labels=None):
         import ipywidgets as widgets
 
         import mocaptutor as mt
@@ -223,7 +228,7 @@ class ScriptLab:
 
         empty = mt.parse_script("", source=self.source)
         self.explorer = _LabExplorer(self, empty, trial, truth, capacity, width=width,
-                                     height=height, plots=False, up=up, labels="all")
+                                     height=height, plots=False, up=up, labels=list(labels or []))
         self.result = None  # the explorer's empty run is not the student's
         ex = self.explorer
         self.editor = CodeEditor(text=str(text), debounce_ms=int(debounce_ms), height=f"{int(height)}px")
@@ -231,7 +236,8 @@ class ScriptLab:
         self.lint_view = widgets.HTML()
         self.truth_readout = widgets.HTML()
         ex.plots_box = widgets.VBox()
-        left = widgets.VBox([ex.scene.renderer, ex.scrubber.widget],
+        under = [ex.scene.renderer, ex.scrubber.widget] + ([ex.label_toggle] if ex.label_toggle else [])
+        left = widgets.VBox(under,
                             layout=widgets.Layout(flex="0 0 auto", width=f"{int(width) + 8}px"))
         right = widgets.VBox([self.editor, self.status, self.lint_view],
                              layout=widgets.Layout(flex="1 1 auto", margin="0 0 0 8px",

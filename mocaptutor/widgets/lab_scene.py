@@ -52,8 +52,10 @@ class LabScene(Scene):
     truth : MotionData, optional
         True joints (:func:`truth_data`), drawn faintly for the markers of the same name.
     **kwargs
-        Passed to :class:`Scene` (``frame``, ``width``, ``height``, ``labels``, ...);
-        ``names`` is ignored (the slots take its place).
+        Passed to :class:`Scene` (``frame``, ``width``, ``height``, ...); ``names`` is
+        ignored (the slots take its place). ``labels``: the captured markers whose names
+        always show (default none); the virtual markers' names always show, and the other
+        captured markers' names show under the mouse or with the "all labels" toggle.
 
     Attributes
     ----------
@@ -69,8 +71,12 @@ class LabScene(Scene):
         self._slots = [_SLOT.format(i) for i in range(self.capacity)]
         self.shown = []
         self._ready = False
-        kwargs.setdefault("labels", "all")
-        super().__init__(data, names=list(self._slots), **kwargs)
+        labels = kwargs.pop("labels", None)
+        #: captured markers whose names always show; the student's own markers always do, and
+        #: every other name shows under the mouse or with the "all labels" toggle
+        self.named_real = [] if labels is None else [str(n) for n in labels]
+        super().__init__(data, names=list(self._slots), labels=self.named_real + self._slots, **kwargs)
+        self.named_labels = [n for n in self.named_real if n in self.real_names]
         self._real_labels = {k: v for k, v in self.label_sprites.items() if k not in self._slots}
         self._pool = [self.label_sprites[s] for s in self._slots if s in self.label_sprites]
         for sprite in self._pool:
@@ -115,6 +121,7 @@ class LabScene(Scene):
         if shown != self.shown:  # a slot's label now belongs to another marker
             self._label_at = {k: v for k, v in self._label_at.items() if k in self._real_labels}
         self.label_sprites = labels
+        self.named_labels = [n for n in self.named_real if n in self.real_names] + shown
         self.shown = shown
         return super().update(data, frame=frame, highlight=highlight)
 
