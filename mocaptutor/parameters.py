@@ -179,6 +179,10 @@ def prepare(script, trial, params=None, static=None, param_units: str = "rad") -
             raise DataError(f"{script.source}: the script has no static step mocaptutor knows how to measure "
                             "(the Plug-in Gait foot offsets, or the chapter's method on Plug-in Gait markers)")
         static_in = _filled_static(script, static, trial, setup)
+        for k, v in _from_static(script, static, trial, subj, setup).items():
+            subj[k] = v
+            sources[k] = STATIC
+            notes[k] = f"PROCESSING of {_trial_name(static)}"
         sparams = {k: v for k, v in given.items() if k not in step.outputs}
         measured = step.measure(script, static_in, trial, sparams, setup, param_units)
         for k, v in measured.items():
@@ -228,6 +232,32 @@ def _filled_static(script, static, motion, setup):
     return replace(static, subject=subject)
 
 
+def _from_static(script, static, motion, motion_subj, setup) -> dict:
+    """The static trial's subject values that the motion trial lacks (or stores as zero).
+
+    A subject's measurements (leg lengths, widths, marker diameter) are the same for the static
+    and the motion trial; a motion file exported without them takes the static trial's, with a
+    note. The foot offsets are left out: they are what the static trial measures.
+    """
+    from .measure import FOOT_OFFSETS
+
+    s_subj, _ = subject_values(script, static.subject)
+    taken = {k: v for k, v in s_subj.items()
+             if k not in FOOT_OFFSETS and v != 0.0 and motion_subj.get(k, 0.0) == 0.0}
+    if taken:
+        setup.notes.append(
+            f"{_trial_name(motion)} has no (or zero) {', '.join(sorted(taken))}: the values stored in "
+            f"{_trial_name(static)} are used")
+    return taken
+
+
+def _stores_no(trial, static, what) -> str:
+    """``"A stores no WHAT"``, or ``"neither A nor B stores a WHAT"`` with a static trial."""
+    if static is None or _trial_name(static) == _trial_name(trial):
+        return f"{_trial_name(trial)} stores no {what}"
+    return f"neither {_trial_name(trial)} nor {_trial_name(static)} stores a {what}"
+
+
 def _plausible(script, trial, static, setup, radians, subj, sources):
     vals = setup.values
     where = {PROCESSING: f"PROCESSING of {_trial_name(trial)}", STATIC: "the static trial",
@@ -243,12 +273,25 @@ def _plausible(script, trial, static, setup, radians, subj, sources):
             setup.warnings.append(f"{k} = {v:g} (from {where[sources.get(k, DEFAULT)]}) is beyond ±π, but "
                                   f"{script.source} uses it as an angle in radians; {fix}")
     if "MarkerDiameter" in vals and sources.get("MarkerDiameter", DEFAULT) == DEFAULT:
-        files = _trial_name(trial) + (f" nor {_trial_name(static)}" if static is not None else "")
         setup.warnings.append(
-            f"MarkerDiameter = {vals['MarkerDiameter']:g} is the default of {script.source}: neither "
-            f"{files} stores a marker diameter (PROCESSING:MarkerDiameter); if the markers were not "
+            f"MarkerDiameter = {vals['MarkerDiameter']:g} is the default of {script.source}: "
+            f"{_stores_no(trial, static, 'marker diameter')} (PROCESSING:MarkerDiameter); if the markers were not "
             f"{vals['MarkerDiameter']:g} mm, give --param MarkerDiameter=D (every joint centre moves by "
             "half the difference)")
+    from .measure import FOOT_OFFSETS
+
+    if set(FOOT_OFFSETS) <= set(script.param_defs):  # a Plug-in Gait script: Vicon stores its subject values
+        stored = set(subject_values(script, trial.subject)[0])
+        if static is not None:
+            stored |= set(subject_values(script, static.subject)[0])
+        if not stored - set(FOOT_OFFSETS):
+            names = [k for k in script.param_defs if k not in FOOT_OFFSETS and sources.get(k, DEFAULT) == DEFAULT
+                     and script.param_defs[k].expr.is_constant and script.params.get(k)]
+            setup.warnings.append(
+                f"{_stores_no(trial, static, 'subject measurement')} in PROCESSING: "
+                f"{', '.join(f'{k}={vals[k]:g}' for k in names[:4])}{', ...' if len(names) > 4 else ''} are "
+                f"the defaults of {script.source}, not this subject's; give the subject's values with "
+                "--param NAME=VALUE (or a static trial that stores them with --static)")
     for k, v in subj.items():
         if v != 0.0 or sources.get(k) != PROCESSING or k in radians:
             continue

@@ -253,3 +253,37 @@ def test_motion_offsets_of_the_other_flat_foot_setting_are_named(capsys, tmp_pat
     code, _, err = run_cli(capsys, "run", PIG, walk, "--static", static("FF"), "-o", tmp_path / "w.c3d")
     w = [x for x in warnings_of(err) if "walk_noff.c3d (" in x]
     assert code == 0 and w and "FlatFoot=0 reproduces them" in w[0] and "--param FlatFoot=0" in w[0], err
+
+
+def test_a_motion_trial_without_processing_takes_the_static_trials_subject_values(capsys, tmp_path):
+    """A walk exported without its PROCESSING group, with a static trial that has it: the static's are used."""
+    m = read_c3d(motion("FF"))
+    bare = variant(m, tmp_path / "walk_bare.c3d", subject={})
+    out = tmp_path / "w.c3d"
+    code, _, err = run_cli(capsys, "run", PIG, bare, "--static", static("FF"), "-o", out)
+    assert code == 0, err
+    notes = [line for line in err.splitlines() if ": note: " in line and "walk_bare.c3d has no (or zero)" in line]
+    assert notes and "LLegLength" in notes[0] and "InterAsisDistance" in notes[0], err
+    row = [line for line in err.splitlines() if line.strip().startswith("LLegLength")]
+    assert row and row[0].split()[1] == "920" and "static trial" in row[0], err
+    assert "stores no subject measurement" not in err
+    assert_nexus(out, m)
+
+
+def test_no_stored_subject_measurement_is_warned(capsys, tmp_path):
+    """Neither file stores a subject value: the run goes on with the defaults, and says so, naming the fix."""
+    m, s = read_c3d(motion("FF")), read_c3d(static("FF"))
+    bare = variant(m, tmp_path / "walk_bare.c3d", subject={})
+    code, _, err = run_cli(capsys, "run", PIG, bare, "-o", tmp_path / "w.c3d")
+    w = [line for line in warnings_of(err) if "subject measurement" in line]
+    assert code == 0 and w, err
+    assert "walk_bare.c3d stores no subject measurement" in w[0] and "neither" not in w[0] and "LLegLength=900" in w[0]
+    assert "--param NAME=VALUE" in w[0]
+    bare_static = variant(s, tmp_path / "static_bare.c3d", subject={})
+    code, _, err = run_cli(capsys, "run", PIG, bare, "--static", bare_static, "-o", tmp_path / "w2.c3d")
+    w = [line for line in warnings_of(err) if "subject measurement" in line]
+    assert code == 0 and w and w[0].split(": warning: ")[1].startswith("neither "), err
+    assert "walk_bare.c3d nor " in w[0] and "static_bare.c3d stores a subject measurement" in w[0]
+    # the shipped trials store them: no such warning
+    code, _, err = run_cli(capsys, "run", PIG, motion("FF"), "-o", tmp_path / "w3.c3d")
+    assert code == 0 and "subject measurement" not in err
