@@ -132,6 +132,25 @@ def test_gaps_nan_negative_residual_and_zero(tmp_path):
     assert t2.gaps()["A"] == 1
 
 
+def test_an_infinite_coordinate_is_a_gap(tmp_path):
+    """A point stored as inf in one frame is a gap there, not a number that poisons what is built from it."""
+    import ezc3d
+
+    c = ezc3d.c3d()
+    c["parameters"]["POINT"]["RATE"]["value"] = [50.0]
+    c["parameters"]["POINT"]["LABELS"]["value"] = ("A", "B")
+    pts = np.ones((4, 2, 5))
+    pts[0, 0, 3] = np.inf
+    pts[2, 1, 1] = -np.inf
+    c["data"]["points"] = pts
+    path = tmp_path / "inf.c3d"
+    c.write(str(path))
+    t = read_c3d(path)
+    assert t.gaps() == {"A": 1, "B": 1}
+    assert np.isnan(t["A"][3]).all() and np.isnan(t["B"][1]).all()
+    assert np.isfinite(np.delete(t["A"], 3, axis=0)).all()
+
+
 # --------------------------------------------------------------------------- write_trial
 
 

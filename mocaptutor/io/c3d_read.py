@@ -34,8 +34,8 @@ def read_c3d(path, units: str | None = None) -> Trial:
     Returns
     -------
     Trial
-        ``markers`` name -> (F, 3) positions; gaps (NaN, negative residual or a
-        point that is exactly (0, 0, 0)) are NaN. Subject prefixes such as
+        ``markers`` name -> (F, 3) positions; gaps (NaN or infinite, negative residual
+        or a point that is exactly (0, 0, 0)) are NaN. Subject prefixes such as
         ``SteveWalk:`` are stripped from the labels and kept on ``prefix``.
         ``outputs`` name -> (F, 3) for points listed in POINT:ANGLES, FORCES,
         MOMENTS, POWERS... ``subject`` holds the numeric PROCESSING parameters,
@@ -186,7 +186,7 @@ def trial_from_ezc3d(c, path, units) -> Trial:
     except (KeyError, IndexError):
         res = np.zeros(pts.shape[1:])
     xyz = pts[:3]
-    missing = np.isnan(xyz).any(axis=0) | (res < 0) | np.all(xyz == 0, axis=0)  # (P, F)
+    missing = ~np.isfinite(xyz).all(axis=0) | (res < 0) | np.all(xyz == 0, axis=0)  # (P, F); inf too
 
     markers, outputs = {}, {}
     for i, name in enumerate(names):
