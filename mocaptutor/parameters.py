@@ -18,7 +18,7 @@ import math
 import re
 from dataclasses import dataclass, field, replace
 
-from .errors import DataError
+from .errors import DataError, ScriptError
 
 DEFAULT, PROCESSING, STATIC, GIVEN = "script default", "C3D PROCESSING", "static trial", "--param"
 
@@ -184,7 +184,11 @@ def prepare(script, trial, params=None, static=None, param_units: str = "rad") -
             sources[k] = STATIC
             notes[k] = f"PROCESSING of {_trial_name(static)}"
         sparams = {k: v for k, v in given.items() if k not in step.outputs}
-        measured = step.measure(script, static_in, trial, sparams, setup, param_units)
+        try:
+            measured = step.measure(script, static_in, trial, sparams, setup, param_units)
+        except (ScriptError, DataError) as e:
+            _name_the_static(e, static)
+            raise
         for k, v in measured.items():
             if k not in given:
                 subj[k] = v
@@ -208,6 +212,25 @@ def prepare(script, trial, params=None, static=None, param_units: str = "rad") -
     setup.values = values
     _plausible(script, trial, static, setup, radians, subj, sources)
     return setup
+
+
+def _name_the_static(e, static) -> None:
+    """Make an error raised while measuring the static trial say that it is about the static trial."""
+    name = _trial_name(static)
+    if isinstance(e, ScriptError):
+        msg = e.message
+        if msg.startswith("the trial "):
+            msg = f"the static trial {name} " + msg[len("the trial "):]
+        elif name not in msg:
+            msg = f"{msg} (measuring the static trial {name})"
+        e.message = msg
+    else:
+        msg = str(e)
+        if name in msg:
+            return
+        msg = msg.replace("the static trial ", f"the static trial {name} ", 1) if "the static trial " in msg \
+            else f"{name}: {msg} (measuring the static trial)"
+    e.args = (str(e) if isinstance(e, ScriptError) else msg,)
 
 
 def _filled_static(script, static, motion, setup):

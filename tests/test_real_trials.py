@@ -287,3 +287,19 @@ def test_no_stored_subject_measurement_is_warned(capsys, tmp_path):
     # the shipped trials store them: no such warning
     code, _, err = run_cli(capsys, "run", PIG, motion("FF"), "-o", tmp_path / "w3.c3d")
     assert code == 0 and "subject measurement" not in err
+
+
+def test_a_marker_missing_from_the_static_trial_is_named_as_the_static_trials(capsys, tmp_path):
+    """The motion trial has LTOE; the static trial lacks it: the error says which file, not 'the trial'."""
+    s = read_c3d(static("FF"))
+    markers = {k: v for k, v in s.markers.items() if k != "LTOE"}
+    no_toe = variant(s, tmp_path / "static_no_toe.c3d", markers=markers)
+    code, _, err = run_cli(capsys, "run", PIG, motion("FF"), "--static", no_toe, "-o", tmp_path / "w.c3d")
+    last = err.strip().splitlines()[-1]
+    assert code == 2 and "the static trial" in last and "static_no_toe.c3d has no marker 'LTOE'" in last, err
+    assert "pig_lowerbody.mcs:" in last and not (tmp_path / "w.c3d").exists()
+    # a static trial in which nothing can be measured: the error names the file
+    gone = variant(s, tmp_path / "static_empty.c3d",
+                   markers={k: np.full_like(v, np.nan) for k, v in s.markers.items()})
+    with pytest.raises(mt.DataError, match="static_empty.c3d: cannot measure .* static trial"):
+        mt.run(mt.load_script(PIG), read_c3d(motion("FF")), static=read_c3d(gone))
