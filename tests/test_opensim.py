@@ -98,6 +98,19 @@ def test_readers_name_file_and_line(tmp_path):
         read_mot(mot)
 
 
+def test_a_truncated_trc_is_an_error_not_fewer_frames(walk, tmp_path):
+    """A TRC cut in the middle of a row read as 2 frames, the cut row's missing cells as gaps."""
+    trial = walk[0].trial
+    whole = tmp_path / "w.trc"
+    write_trc(trial, whole)
+    text = whole.read_text()
+    cut = tmp_path / "cut.trc"
+    cut.write_text(text[: len(text) // 3])
+    with pytest.raises(DataError, match=rf"cut.trc: the header says NumFrames {trial.n_frames}, the file has \d+ rows \(truncated\?\)"):
+        read_trc(cut)
+    assert read_trc(whole).n_frames == trial.n_frames
+
+
 @settings(max_examples=25, deadline=None)
 @given(values=st.lists(st.floats(-1e4, 1e4, allow_nan=False), min_size=6, max_size=6),
        rate=st.sampled_from([30.0, 100.0, 120.0]))

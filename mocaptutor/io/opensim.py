@@ -81,8 +81,9 @@ def read_trc(path) -> Trial:
     Raises
     ------
     DataError
-        A missing header line, a count that does not match, or a value that is not a number,
-        naming the file and line.
+        A missing header line, a count that does not match (marker names against NumMarkers,
+        rows against NumFrames: a truncated file), or a value that is not a number, naming the
+        file and line.
     """
     path = os.fspath(path)
     with open(path, encoding="utf-8") as f:
@@ -113,6 +114,10 @@ def read_trc(path) -> Trial:
             rows.append([float(v) if v.strip() else np.nan for v in c[2:2 + 3 * n_markers]])
         except ValueError:
             raise DataError(f"{path}:{n}: a value is not a number") from None
+    stated = head.get("NumFrames", "").strip()
+    if stated and stated.isdigit() and int(stated) != len(rows):
+        raise DataError(f"{path}: the header says NumFrames {stated}, the file has {len(rows)} rows"
+                        + (" (truncated?)" if len(rows) < int(stated) else ""))
     data = np.array(rows, dtype=float).reshape(len(rows), 3 * n_markers)
     markers = {m: data[:, 3 * i:3 * i + 3] for i, m in enumerate(names)}
     return Trial(markers=markers, rate=rate, units=units, first_frame=first, source=path)
