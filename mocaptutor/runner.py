@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import difflib
 import itertools
+import os
 from dataclasses import dataclass, field, fields, replace
 
 import numpy as np
@@ -143,6 +144,15 @@ def _script_tol(script, c, value):
         raise ScriptError(str(exc), c.line, c.column, script.source) from None
 
 
+def _as_trial(trial):
+    """A Trial, or a C3D file's path read as one (None stays None)."""
+    if isinstance(trial, (str, os.PathLike)):
+        from .io.c3d import read_c3d
+
+        return read_c3d(trial)
+    return trial
+
+
 def run(script, trial: Trial, params: dict | None = None, engine: str = "vector", stop: int | None = None,
         passes=None, singular: str | None = None, tol: float | None = None, trace: bool = True,
         previous: "Result | None" = None, static: Trial | None = None, param_units: str = "rad") -> "Result":
@@ -151,8 +161,10 @@ def run(script, trial: Trial, params: dict | None = None, engine: str = "vector"
     Parameters
     ----------
     script : Script or str
-    trial : Trial
-        Converted to the script's units first (when the script declares them).
+    trial : Trial or path
+        Converted to the script's units first (when the script declares them). A path (str
+        or os.PathLike) is read with :func:`mocaptutor.read_c3d` (a file only, never a
+        shipped trial's name).
     params : dict, optional
         Parameter values that replace the script's defaults (and the trial's subject values).
     engine : {"vector", "frame"}
@@ -170,8 +182,8 @@ def run(script, trial: Trial, params: dict | None = None, engine: str = "vector"
         An earlier run on the same trial (of this script, or of an earlier version of its
         text in the same units): a command is re-used when the command at the same index
         does the same with the same numbers on unchanged inputs.
-    static : Trial, optional
-        A static trial: the parameters the script's static step needs (the Plug-in Gait foot
+    static : Trial or path, optional
+        A static trial (a path is read as ``trial`` is): the parameters the script's static step needs (the Plug-in Gait foot
         offsets...) are measured on it first (:func:`mocaptutor.parameters.prepare`).
     param_units : {"rad", "deg"}
         Unit of the angle parameters stored in the trials' PROCESSING groups.
@@ -184,6 +196,7 @@ def run(script, trial: Trial, params: dict | None = None, engine: str = "vector"
     Result
     """
     script = as_script(script)
+    trial, static = _as_trial(trial), _as_trial(static)
     trial_in = trial
     if engine not in ("vector", "frame"):
         raise ValueError(f"engine must be 'vector' or 'frame', not {engine!r}")

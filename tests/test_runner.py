@@ -453,3 +453,17 @@ def test_if_and_unless_choose_frame_by_frame_in_both_engines():
     for engine in ("vector", "frame"):
         r = mt.run(script, t2, engine=engine)
         np.testing.assert_allclose(r.position("M"), A + [0, 0, 1])
+
+
+def test_trial_and_static_may_be_paths(tmp_path):
+    """run(static=path) as ik.solve(calibration=path): a file's path is read; a name is not a file."""
+    from pathlib import Path
+
+    pig = mt.load_script("pig_lowerbody")
+    walk, static = mt.data.path("PiG_Motion3_FF"), mt.data.path("PiG_Calibration3_FF")
+    by_path = mt.run(pig, str(walk), static=Path(static), trace=False)
+    by_trial = mt.run(pig, mt.read_c3d(walk), static=mt.read_c3d(static), trace=False)
+    assert by_path.setup.values == by_trial.setup.values
+    np.testing.assert_array_equal(by_path.angles("LKneeAngles"), by_trial.angles("LKneeAngles"))
+    with pytest.raises(mt.DataError, match="no such file"):
+        mt.run(pig, walk, static="PiG_Calibration3_FF")  # a shipped trial's name is not a path
