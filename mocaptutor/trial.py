@@ -189,8 +189,21 @@ class Trial:
         )
 
     def frames(self, start: int = 0, stop: int | None = None, step: int = 1) -> "Trial":
-        """A sub-range of frames, given as 0-based indices like a slice."""
+        """A sub-range of frames, given as 0-based indices like a slice.
+
+        Raises
+        ------
+        DataError
+            A step that is not a whole number >= 1, or a range that selects no frame (a trial
+            of 0 frames would run to an empty result without a word).
+        """
+        if isinstance(step, bool) or not isinstance(step, (int, np.integer)) or step < 1:
+            raise DataError(f"{self.source or 'the trial'}: frames(step={step!r}): the step must be a whole "
+                            "number >= 1 (frames run forwards in time)")
         sl = slice(start, stop, step)
+        if self.n_frames and not len(range(self.n_frames)[sl]):
+            raise DataError(f"{self.source or 'the trial'}: frames({start}, {stop}) selects no frame of its "
+                            f"{self.n_frames} (0-based indices 0-{self.n_frames - 1})")
         first = self.first_frame + (range(self.n_frames)[sl].start if self.n_frames else 0)
         return Trial(
             markers={k: v[sl] for k, v in self.markers.items()},

@@ -25,6 +25,22 @@ def test_gaps_and_frames():
     assert sub.n_frames == 2 and sub.first_frame == 12
 
 
+@pytest.mark.parametrize("args", [(0, 0), (5, 2), (7, None), (-1, -1)])
+def test_frames_that_select_nothing_are_an_error(args):
+    """A 0-frame sub-range would run to an empty result without a word, which a 0-frame file never does."""
+    t = mt.Trial.from_arrays({"A": np.ones((5, 3))}, source="t.c3d")
+    with pytest.raises(mt.DataError, match=r"t.c3d: frames\(.*\) selects no frame of its 5"):
+        t.frames(*args)
+
+
+@pytest.mark.parametrize("step", [0, -1, 1.5, True])
+def test_frames_step_is_a_whole_number_of_at_least_one(step):
+    t = mt.Trial.from_arrays({"A": np.ones((5, 3))}, source="t.c3d")
+    with pytest.raises(mt.DataError, match="the step must be a whole number >= 1"):
+        t.frames(0, None, step)
+    assert t.frames(0, None, 2).n_frames == 3 and t.frames(0, None, np.int64(2)).rate == 50.0
+
+
 @pytest.mark.parametrize("bad,words", [({"A": np.ones((3, 2))}, "shape"), ({"A": np.ones((3, 3)), "B": np.ones((2, 3))}, "frames")])
 def test_bad_shapes(bad, words):
     with pytest.raises(mt.DataError, match=words):
