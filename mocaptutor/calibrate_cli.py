@@ -36,6 +36,10 @@ examples:
 """
 
 
+#: A pose fit whose RMS angle error stays above this (degrees) is reported: the pose is not the known one.
+POSE_RMS_WARN_DEG = 5.0
+
+
 def _pair(text: str, what: str):
     name, sep, value = text.partition("=")
     if not sep or not name.strip() or not value.strip():
@@ -205,6 +209,13 @@ def cmd_calibrate(args) -> int:
         summary = str(sc)
     C.write_fitted_script(args.output, script, values, notes, inputs=[args.trial])
     print(summary)
+    if args.method == "pose" and not fit.rms <= POSE_RMS_WARN_DEG and not getattr(args, "quiet", False):
+        print(f"warning: {os.path.basename(args.trial)}: after the fit the angles still differ from the "
+              f"known pose by {fit.rms:.1f} deg RMS, so the trial is probably not in the pose --known "
+              f"names ({' '.join(args.known or ['zero'])}); a static standing trial is the script's zero "
+              "pose only if the script's frames are zero when standing in that lab. Give the pose with "
+              "--known JOINT=A,B,C, or use --method self; the parameters written are not to be trusted",
+              file=sys.stderr)
     if not getattr(args, "quiet", False):
         print(f"{args.output}: {len(values)} parameter(s) written", file=sys.stderr)
     return 0

@@ -385,6 +385,21 @@ def test_a_new_subcommand_is_one_function(capsys, monkeypatch):
 # --------------------------------------------------------------------------- calibrate
 
 
+def test_calibrate_says_when_the_trial_is_not_in_the_known_pose(capsys, tmp_path):
+    # a Vicon static trial is not the chapter script's zero pose: the fit ends 49 deg off
+    out = tmp_path / "f.mcs"
+    code, so, se = run(capsys, "calibrate", SCRIPTS / "chapter_on_pig_markers.mcs", PIG / "PiG_Calibration3_FF.c3d",
+                       "--known", "zero", "--free", "lkneeoff", "-o", out)
+    assert code == 0 and out.exists()
+    warning = [ln for ln in se.splitlines() if ln.startswith("warning:")]
+    assert len(warning) == 1 and "deg RMS" in warning[0] and "--known" in warning[0]
+    assert "not to be trusted" in warning[0]
+    # a fit that reaches its pose says nothing of the kind
+    code, so, se = run(capsys, "calibrate", SCRIPTS / "full_body.mcs", ROOT / "data" / "synthetic" / "calibration.c3d",
+                       "--known", "truth", "--free", "knee_offset", "-o", tmp_path / "g.mcs")
+    assert code == 0 and "warning:" not in se
+
+
 def test_calibrate_command_writes_a_fitted_script(capsys, tmp_path):
     cal = ROOT / "data" / "synthetic" / "calibration.c3d"
     before = sha(cal)
