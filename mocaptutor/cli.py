@@ -82,21 +82,30 @@ def _param(text: str):
 
 
 def _number(kind):
-    """An argparse type: a finite float that is ``positive``, ``nonneg`` (>= 0) or a ``sine`` in (0, 1)."""
+    """An argparse type: a finite float that is ``positive`` or ``nonneg`` (>= 0)."""
     def parse(text):
         try:
             v = float(text)
         except ValueError:
             raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
-        ok = {"positive": v > 0, "nonneg": v >= 0, "sine": 0 < v < 1}[kind] and math.isfinite(v)
+        ok = {"positive": v > 0, "nonneg": v >= 0}[kind] and math.isfinite(v)
         if not ok:
-            want = {"positive": "a finite number > 0", "nonneg": "a finite number >= 0",
-                    "sine": "a sine between 0 and 1 (e.g. 0.001); 0, negative or NaN would never "
-                            "flag a singular frame"}[kind]
+            want = {"positive": "a finite number > 0", "nonneg": "a finite number >= 0"}[kind]
             raise argparse.ArgumentTypeError(f"expected {want}, got {text!r}")
         return v
     parse.__name__ = kind + " number"
     return parse
+
+
+def _tol(text):
+    """An argparse type: the singular tolerance, checked as every tolerance is (:func:`tokens.check_tol`)."""
+    from .tokens import check_tol
+
+    try:
+        return check_tol(float(text), "the tolerance")
+    except ValueError as exc:
+        msg = f"expected a number, got {text!r}" if "convert" in str(exc) else str(exc)
+        raise argparse.ArgumentTypeError(msg) from None
 
 
 def _count(text, least=0):
@@ -149,7 +158,7 @@ def add_run(sub):
                    "Workstation stores the static foot offsets in degrees: deg; default rad)")
     p.add_argument("--singular", choices=("flag", "hold", "error"), default=None,
                    help="policy for singular orient frames, overriding the script's")
-    p.add_argument("--tol", type=_number("sine"), default=None,
+    p.add_argument("--tol", type=_tol, default=None,
                    help="singular tolerance (a sine in (0, 1)), overriding the script's")
     p.add_argument("--order", default="ZXY", help="BVH rotation channel order (default ZXY)")
     p.add_argument("--up", choices=("y", "z"), default="y", help="the lab's up axis, for BVH (default y)")
