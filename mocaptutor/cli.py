@@ -364,17 +364,18 @@ def resolve_trial(args, text) -> str:
 def _resolve(args, text, kind):
     from . import paths
 
-    table, ext = (paths.shipped_scripts, ".mcs") if kind == "script" else (paths.shipped_trials, ".c3d")
     text = str(text)
-    found = _shipped(table, text, ext) if paths.is_name(text) else None
-    if os.path.exists(text) or not paths.is_name(text):  # a path: the reader says if it is missing
-        if found is not None and os.path.exists(text):
-            _say(args, f"{text}: using the file here, not the shipped {kind} of that name")
+    if not paths.is_name(text):  # a path: the reader says if it is missing
         return text
-    if found is None:
-        error, what = (UsageError, "script file") if kind == "script" else (DataError, "file")
-        raise error(f"{text}: no such {what}, and no shipped {kind} of that name "
-                    f"(shipped {kind}s: {', '.join(table())})")
+    try:
+        found = (paths.script_path if kind == "script" else paths.trial_path)(text)
+    except DataError as exc:  # no shipped one of that name
+        if os.path.exists(text):
+            return text
+        raise (UsageError(str(exc)) if kind == "script" else exc) from None
+    if os.path.exists(text):
+        _say(args, f"{text}: using the file here, not the shipped {kind} of that name")
+        return text
     _say(args, f"{text}: no such file here; using the shipped {kind} {found}")
     return str(found)
 
@@ -406,11 +407,6 @@ def resolve_trials(args, items):
         else:
             files.append(resolve_trial(args, text))
     return files, several
-
-
-def _shipped(table, text, ext):
-    stem = text[: -len(ext)] if text.lower().endswith(ext) else text
-    return table().get(stem)
 
 
 # --------------------------------------------------------------------------- batches
